@@ -1,0 +1,209 @@
+"""A measurement case: a folder with ``case.toml`` and the CSV files it names.
+
+This module is the one place that knows the contract of shared/CASES.md: the
+kinds, their known constants, their data tables and columns, and their noise
+keys.  Experiments (friction, track, DLT, ski load) build on :class:`Case`.
+"""
+from __future__ import annotations
+
+import tomllib
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Mapping
+
+from .tables import CaseError, Table, read_table
+
+
+@dataclass(frozen=True)
+class TableSpec:
+    """Required and optional columns of one data table and the checks it gets."""
+
+    columns: tuple[str, ...]
+    optional: tuple[str, ...] = ()
+    types: Mapping[str, str] = field(default_factory=dict)
+    min_rows: int = 1
+    increasing: tuple[str, ...] = ()
+    strictly_increasing: tuple[str, ...] = ()
+    group_by: str | None = None
+    positive: tuple[str, ...] = ()
+    nonnegative: tuple[str, ...] = ()
+    required: bool = True
+
+    def read(self, path: Path) -> Table:
+        return read_table(path, self.columns, optional=self.optional, types=self.types,
+                          min_rows=self.min_rows, increasing=self.increasing,
+                          strictly_increasing=self.strictly_increasing, group_by=self.group_by,
+                          positive=self.positive, nonnegative=self.nonnegative)
+
+
+REQUIRED = object()  # marker: a known constant without default
+
+
+@dataclass(frozen=True)
+class KindSpec:
+    """What one experiment kind of shared/CASES.md holds."""
+
+    known: Mapping[str, Any]          # name -> default value, or REQUIRED
+    data: Mapping[str, TableSpec]
+    noise: tuple[str, ...]
+    positive_known: tuple[str, ...] = ()
+
+
+G_DEFAULT = 9.806  # m/s^2, the seed's value (Sec. 5.2)
+
+KINDS: dict[str, KindSpec] = {
+    "straight_run": KindSpec(
+        known={"mass": REQUIRED, "air_density": REQUIRED, "g": G_DEFAULT},
+        data={"profile": TableSpec(("x", "z"), min_rows=2, strictly_increasing=("x",)),
+              "times": TableSpec(("x", "t"), min_rows=1, strictly_increasing=("x", "t"))},
+        noise=("sigma_t",),
+        positive_known=("mass", "air_density", "g")),
+    "traverse": KindSpec(
+        known={"mass": REQUIRED, "air_density": REQUIRED, "slope_deg": REQUIRED,
+               "traverse_deg": REQUIRED, "g": G_DEFAULT},
+        data={"positions": TableSpec(("t", "s"), min_rows=2, strictly_increasing=("t",))},
+        noise=("sigma_s",),
+        positive_known=("mass", "air_density", "g")),
+    "turn_track": KindSpec(
+        known={"sidecut_radius": None, "contact_length": None, "sidecut_depth": None,
+               "slope_deg": 0.0},
+        data={"runs": TableSpec(("run", "edge_deg"), optional=("speed",), types={"run": "int"}),
+              "tracks": TableSpec(("run", "x", "y"), types={"run": "int"}, min_rows=3)},
+        noise=("sigma_xy",),
+        positive_known=("sidecut_radius", "contact_length", "sidecut_depth")),
+    "dlt": KindSpec(
+        known={},
+        data={"control": TableSpec(("id", "X", "Y", "Z"), types={"id": "str"}),
+              "images": TableSpec(("frame", "camera", "id", "x", "y"),
+                                  types={"frame": "int", "camera": "str", "id": "str"}),
+              "check": TableSpec(("id", "X", "Y", "Z"), types={"id": "str"}, required=False)},
+        noise=("sigma_px",)),
+    "ski_load": KindSpec(
+        known={"edge_deg": REQUIRED},
+        data={"ski": TableSpec(("x", "half_width", "thickness", "camber", "EI", "GJ", "line_density"),
+                               min_rows=3, strictly_increasing=("x",),
+                               positive=("half_width", "EI", "GJ"),
+                               nonnegative=("thickness", "line_density")),
+              "loads": TableSpec(("load", "Fz", "Mx", "My"), types={"load": "int"}),
+              "penetration": TableSpec(("load", "x", "e"), types={"load": "int"})},
+        noise=("sigma_e",)),
+}
+
+_TOP_KEYS = {"experiment", "title", "known", "data", "noise"}
+
+
+@dataclass
+class Case:
+    """One experiment as read from its folder.
+
+    ``known`` holds the constants of ``[known]`` with the kind's defaults filled
+    in (SI units; angles in degrees as in the file, keys ending in ``_deg``).
+    ``tables`` holds every data table, already validated.  ``warnings`` lists
+    unknown keys and other things a user should see.
+    """
+
+    folder: Path
+    experiment: str
+    title: str
+    known: dict[str, Any]
+    tables: dict[str, Table]
+    noise: dict[str, float]
+    warnings: list[str]
+
+    def table(self, name: str) -> Table:
+        try:
+            return self.tables[name]
+        except KeyError:
+            raise CaseError(f"the case has no [data] table '{name}'", path=self.folder / "case.toml") from None
+
+    def require(self, name: str) -> float:
+        """A known constant that must be present (not None)."""
+        value = self.known.get(name)
+        if value is None:
+            raise CaseError(f"[known] needs '{name}' for this experiment", path=self.folder / "case.toml")
+        return value
+
+    @property
+    def toml_path(self) -> Path:
+        return self.folder / "case.toml"
+
+
+def _number(value: Any, where: str, path: Path) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise CaseError(f"{where} must be a number, got {value!r}", path=path)
+    value = float(value)
+    if value != value or value in (float("inf"), float("-inf")):
+        raise CaseError(f"{where} must be finite, got {value}", path=path)
+    return value
+
+
+def load_case(folder: str | Path) -> Case:
+    """Read and validate the case in ``folder`` (shared/CASES.md)."""
+    folder = Path(folder)
+    toml_path = folder / "case.toml"
+    if not toml_path.is_file():
+        raise CaseError("no case.toml in the case folder", path=folder)
+    try:
+        doc = tomllib.loads(toml_path.read_text(encoding="utf-8"))
+    except tomllib.TOMLDecodeError as exc:
+        raise CaseError(f"not valid TOML: {exc}", path=toml_path) from None
+
+    warnings: list[str] = []
+    for key in sorted(set(doc) - _TOP_KEYS):
+        warnings.append(f"{toml_path}: unknown key '{key}' ignored")
+    kind = doc.get("experiment")
+    if kind is None:
+        raise CaseError("missing required key 'experiment'", path=toml_path)
+    if kind not in KINDS:
+        raise CaseError(f"unknown experiment '{kind}'; known kinds: {sorted(KINDS)}", path=toml_path)
+    spec = KINDS[kind]
+
+    known_in = doc.get("known", {})
+    if not isinstance(known_in, dict):
+        raise CaseError("[known] must be a table", path=toml_path)
+    known: dict[str, Any] = {}
+    for key, default in spec.known.items():
+        if key in known_in:
+            known[key] = _number(known_in[key], f"[known] {key}", toml_path)
+        elif default is REQUIRED:
+            raise CaseError(f"[known] needs '{key}' for a {kind} case", path=toml_path)
+        else:
+            known[key] = default
+    for key in sorted(set(known_in) - set(spec.known)):
+        warnings.append(f"{toml_path}: unknown key [known] {key} ignored")
+        known[key] = known_in[key]
+    for key in spec.positive_known:
+        if known.get(key) is not None and not known[key] > 0:
+            raise CaseError(f"[known] {key} must be > 0, got {known[key]}", path=toml_path)
+
+    data_in = doc.get("data", {})
+    if not isinstance(data_in, dict):
+        raise CaseError("[data] must be a table of file names", path=toml_path)
+    tables: dict[str, Table] = {}
+    for name, table_spec in spec.data.items():
+        if name not in data_in:
+            if table_spec.required:
+                raise CaseError(f"[data] needs '{name}' (a CSV file name) for a {kind} case", path=toml_path)
+            continue
+        file_name = data_in[name]
+        if not isinstance(file_name, str):
+            raise CaseError(f"[data] {name} must be a file name, got {file_name!r}", path=toml_path)
+        tables[name] = table_spec.read(folder / file_name)
+    for key in sorted(set(data_in) - set(spec.data)):
+        warnings.append(f"{toml_path}: unknown key [data] {key} ignored")
+
+    noise_in = doc.get("noise", {})
+    if not isinstance(noise_in, dict):
+        raise CaseError("[noise] must be a table", path=toml_path)
+    noise: dict[str, float] = {}
+    for key, value in noise_in.items():
+        if key not in spec.noise:
+            warnings.append(f"{toml_path}: unknown key [noise] {key} ignored")
+            continue
+        noise[key] = _number(value, f"[noise] {key}", toml_path)
+        if not noise[key] > 0:
+            raise CaseError(f"[noise] {key} must be > 0, got {noise[key]}", path=toml_path)
+
+    title = doc.get("title", folder.name)
+    return Case(folder=folder, experiment=kind, title=str(title), known=known,
+                tables=tables, noise=noise, warnings=warnings)

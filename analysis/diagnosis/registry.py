@@ -1,0 +1,77 @@
+"""Where domains register their experiment kinds and effects.
+
+The diagnosis engine knows no physics.  ``analysis.pointmass`` registers
+``straight_run`` and ``traverse``, ``analysis.track`` registers ``turn_track``,
+``analysis.dlt`` registers ``dlt`` and ``exudyn_models`` registers ``ski_load``
+(through the real flexible ski).  Modules that register are found through the
+``skisnow.experiments`` entry-point group, so that ``analysis`` never imports a
+package above it; a user's own package can register the same way, or simply
+call :func:`register_effect` before running a diagnosis.
+"""
+from __future__ import annotations
+
+import importlib
+from importlib import metadata
+from typing import Callable
+
+from .effect import Effect
+
+_EXPERIMENTS: dict[str, Callable] = {}
+_EFFECTS: dict[str, Effect] = {}
+_LOADED = False
+_LOAD_ERRORS: dict[str, str] = {}
+
+ENTRY_POINT_GROUP = "skisnow.experiments"
+
+
+def register_experiment(kind: str, factory: Callable) -> None:
+    """``factory(case) -> Experiment`` for cases whose ``experiment`` is ``kind``."""
+    _EXPERIMENTS[kind] = factory
+
+
+def register_effect(effect: Effect, *, replace: bool = False) -> Effect:
+    """Make ``effect`` a candidate of the diagnosis for the kinds it applies to."""
+    if effect.id in _EFFECTS and not replace and _EFFECTS[effect.id] is not effect:
+        raise ValueError(f"an effect with id '{effect.id}' is already registered; pass replace=True")
+    _EFFECTS[effect.id] = effect
+    return effect
+
+
+def unregister_effect(effect_id: str) -> None:
+    _EFFECTS.pop(effect_id, None)
+
+
+def load_plugins() -> dict[str, str]:
+    """Import every module of the entry-point group once; return import errors by name."""
+    global _LOADED
+    if not _LOADED:
+        _LOADED = True
+        for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
+            try:
+                importlib.import_module(ep.value.split(":")[0])
+            except Exception as exc:  # reported, never fatal: other domains still work
+                _LOAD_ERRORS[ep.name] = f"{type(exc).__name__}: {exc}"
+    return dict(_LOAD_ERRORS)
+
+
+def experiment_factory(kind: str) -> Callable:
+    load_plugins()
+    try:
+        return _EXPERIMENTS[kind]
+    except KeyError:
+        hint = f" (its module failed to import: {_LOAD_ERRORS[kind]})" if kind in _LOAD_ERRORS else ""
+        raise KeyError(f"no experiment registered for '{kind}'{hint}; "
+                       f"registered: {sorted(_EXPERIMENTS)}") from None
+
+
+def effects_for(kind: str) -> list[Effect]:
+    load_plugins()
+    return [e for e in _EFFECTS.values() if e.applies_to(kind)]
+
+
+def get_effect(effect_id: str) -> Effect:
+    load_plugins()
+    try:
+        return _EFFECTS[effect_id]
+    except KeyError:
+        raise KeyError(f"unknown effect '{effect_id}'; registered: {sorted(_EFFECTS)}") from None

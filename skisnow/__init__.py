@@ -1,0 +1,2 @@
+"""The ``skisnow`` command line: argument parsing, printing and exit codes only."""
+__version__ = "0.1.0"
