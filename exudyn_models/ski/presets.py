@@ -4,11 +4,12 @@ Ski A and ski B of Tab. 5.1 (Sec. 5.2): projected length l = 1.79 m, contact
 length L = 1.60 m, sidecut D = 20.5 / 15.0 mm, mass 3.8 / 3.7 kg, EI max 763 /
 631 N m^2 and mean 246 / 235 N m^2 with ski A having the softer ends, GJ = 1.2 EI.
 Fig. 5.6 (geometry) and Fig. 5.7 (EI) are not numeric, so the profiles are
-*reconstructions*: widths chosen to give Tab. 5.1's D with ski A "more waisted,
-with wider shovel and tail" and "thicker than ski B"; EI a bell over the
-binding plate matching max and mean exactly.  Note Tab. 5.1 itself is not
-consistent with Eq. 5.2: L^2/(8D) gives R = 15.61 / 21.33 m, not 15.8 / 20.9 m;
-the presets keep L and D and so have the Eq. 5.2 radii.
+*reconstructions*: ski A "more waisted, with wider shovel and tail" and "thicker
+than ski B"; EI a bell over the binding plate matching max and mean exactly.
+Tab. 5.1 is not consistent with Eq. 5.2: L^2/(8D) gives R = 15.61 / 21.33 m,
+not 15.8 / 20.9 m.  The seed's own computations used R = 15.8 / 20.9 m (Tab.
+5.3's r_hard column is R cos(phi) with them), so the presets keep L = 1.60 m and
+R and have D = L^2/(8R) = 20.25 / 15.31 mm instead of 20.5 / 15.0 mm.
 
 The four skis V, B, A, H of Tab. 4.1 (Völkl RS P20, Blizzard Carver, Atomic RS
 Arc, Head Cyber Space) are known by widths, contact length K and ski length only;
@@ -24,10 +25,17 @@ from .ski import Ski
 _RECONSTRUCTED = ("profiles reconstructed from Tab. 5.1 summary values (Fig. 5.6/5.7 are not numeric)",)
 
 
+def _waist_for_radius(radius: float, tail: float, shovel: float, contact_length: float = 1.60) -> float:
+    """Waist width that gives the ski radius R = L^2 / (8 D) with D = (T + S - 2W)/4."""
+    D = contact_length ** 2 / (8.0 * radius)
+    return (tail + shovel - 4.0 * D) / 2.0
+
+
 def ski_A() -> Ski:
     """Ski A of Tab. 5.1 (reconstructed profiles)."""
     return ski_from_summary(
-        contact_length=1.60, length=1.79, tail_width=0.100, waist_width=0.064, shovel_width=0.110,
+        contact_length=1.60, length=1.79, tail_width=0.100, shovel_width=0.110,
+        waist_width=_waist_for_radius(15.80, 0.100, 0.110),
         mass=3.8, EI=lambda x: stiffness_profile(x, peak=763.0, mean=246.0, tail_end=30.0, shovel_end=12.0),
         thickness=lambda x: _thickness(x, 0.022, 0.008), name="A", notes=_RECONSTRUCTED)
 
@@ -35,7 +43,8 @@ def ski_A() -> Ski:
 def ski_B() -> Ski:
     """Ski B of Tab. 5.1 (reconstructed profiles)."""
     return ski_from_summary(
-        contact_length=1.60, length=1.79, tail_width=0.088, waist_width=0.066, shovel_width=0.104,
+        contact_length=1.60, length=1.79, tail_width=0.088, shovel_width=0.104,
+        waist_width=_waist_for_radius(20.90, 0.088, 0.104),
         mass=3.7, EI=lambda x: stiffness_profile(x, peak=631.0, mean=235.0, tail_end=60.0, shovel_end=30.0),
         thickness=lambda x: _thickness(x, 0.019, 0.008), name="B", notes=_RECONSTRUCTED)
 

@@ -1,0 +1,28 @@
+"""Snow laws: pressure p(e) on the running surface for penetration e (Sec. 5.2, 6.5, 6.7).
+
+Every law is a small :class:`SnowLaw`; the foundation integrates any of them
+across the ski.  ``snow_law(name, **constants)`` builds one by name.
+"""
+from .base import SnowLaw
+from .elastic import ElasticSnow
+from .hypoplastic import HypoplasticSnow, SnowMemory
+from .nonlinear import NonlinearSnow
+from .shear import ShearLimit
+
+LAWS = {"elastic": ElasticSnow, "nonlinear": NonlinearSnow, "hypoplastic": HypoplasticSnow}
+
+
+def snow_law(name: str, **constants) -> SnowLaw:
+    """A snow law by name ('elastic', 'nonlinear', 'hypoplastic') with its SI constants."""
+    try:
+        cls = LAWS[name]
+    except KeyError:
+        raise ValueError(f"unknown snow law '{name}'; laws: {sorted(LAWS)}") from None
+    try:
+        return cls(**constants)
+    except TypeError as exc:
+        raise ValueError(f"snow law '{name}': {exc}") from None
+
+
+__all__ = ["LAWS", "ElasticSnow", "HypoplasticSnow", "NonlinearSnow", "ShearLimit", "SnowLaw",
+           "SnowMemory", "snow_law"]

@@ -1,0 +1,7 @@
+"""Solvers: Exudyn statics of the ski on snow, and the independent scipy BVP (Eq. 5.8/5.9)."""
+from .running_surface import NoTurnRadiusError, RunningSurface
+from .scipy_bvp import BVPSolution, SeedBVP
+from .static import ConvergenceError, StaticSolution, solve_static
+
+__all__ = ["BVPSolution", "ConvergenceError", "NoTurnRadiusError", "RunningSurface", "SeedBVP",
+           "StaticSolution", "solve_static"]

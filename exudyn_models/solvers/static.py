@@ -1,0 +1,190 @@
+"""Static solution of a ski on snow and everything read off it (Sec. 5.2, 5.3).
+
+:func:`solve_static` loads a :class:`~exudyn_models.beam.SkiSystem`, solves it with
+Exudyn's static Newton solver and returns a :class:`StaticSolution`.  A solve
+that does not converge, or whose snow reaction does not carry the applied
+load, raises :class:`ConvergenceError`: nothing that looks like a result comes
+out of a failure.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from ..beam import BootLoad, SkiSystem
+from ..foundation import SurfaceState
+from .running_surface import RunningSurface
+
+
+class ConvergenceError(RuntimeError):
+    """The static solver did not converge (the message says why)."""
+
+
+@dataclass
+class StaticSolution:
+    """A converged static state of the ski on the snow.
+
+    Coordinates: x along the ski [m] (origin at the binding), y across, z up from
+    the undisturbed snow surface.  ``edge_angle`` [rad] is the one prescribed at
+    the binding; angles inside are radians.
+    """
+
+    system: SkiSystem
+    q: np.ndarray                  # displacement coordinates of the beam nodes
+    load: BootLoad
+    edge_angle: float
+    newton_iterations: int = 0
+    stations: int = 401
+    width_samples: int = 41
+    info: dict = field(default_factory=dict)
+
+    # -- fields along the ski ------------------------------------------------------------
+    @property
+    def q_abs(self) -> np.ndarray:
+        return self.system.q_ref + self.q
+
+    @cached_property
+    def x(self) -> np.ndarray:
+        return np.linspace(self.system.ski.x_tail, self.system.ski.x_shovel, self.stations)
+
+    @cached_property
+    def surface(self) -> SurfaceState:
+        maps = self.system.element.point_maps(self.system.mesh, self.x)
+        state = _nearest_state(self.system, self.x) if self.system.snow.has_memory else None
+        return self.system.foundation.surface(self.q_abs, maps, state)
+
+    @property
+    def deflection(self) -> np.ndarray:
+        """h(x) [m]: height of the ski axis along the running-surface normal (Eq. 5.7)."""
+        s = self.surface
+        return -(s.e0 + s.c)
+
+    @property
+    def twist(self) -> np.ndarray:
+        """phi(x) [rad]: rotation of the cross-section relative to the snow surface."""
+        u = self.surface.u
+        return np.arctan2(u[:, 5], u[:, 4])
+
+    def edge_curve(self) -> np.ndarray:
+        """(stations, 3) world positions of the loaded edge of the running surface [m]."""
+        s = self.surface
+        side = -1.0 if self.edge_angle >= 0 else 1.0
+        return s.u[:, 0:3] + (side * s.w)[:, None] * s.u[:, 3:6] + s.c[:, None] * s.normal
+
+    @cached_property
+    def running(self) -> RunningSurface:
+        """Penetration, pressure, contact and the loaded edge (see :class:`RunningSurface`)."""
+        s = self.surface
+        pressure_of = None
+        if self.system.snow.has_memory:
+            state = _nearest_state(self.system, self.x)
+            strips = self.system.foundation.strips
+
+            def pressure_of(e):
+                eta = np.linspace(-1.0, 1.0, e.shape[1])
+                j = np.clip(((eta + 1.0) / 2.0 * strips).astype(int), 0, strips - 1)
+                local = state.__class__(**{k: v[:, j] for k, v in vars(state).items()})
+                return self.system.snow.pressure(e, local)[0]
+        return RunningSurface(self.system.ski, self.system.snow, self.x, s.e0, s.t,
+                              self.edge_curve()[:, 0:2], self.edge_angle, self.width_samples, pressure_of)
+
+    @property
+    def contact_ratio(self) -> float:
+        return self.running.contact_ratio
+
+    @property
+    def max_pressure(self) -> float:
+        return self.running.max_pressure
+
+    def turn_radius(self):
+        return self.running.turn_radius()
+
+    # -- forces ---------------------------------------------------------------------------
+    @cached_property
+    def binding_torques(self) -> dict[str, float]:
+        """Loads the skier applies at the binding, from the equilibrium of the ski [N m, N].
+
+        ``Mx`` is the edging torque (the reaction of the prescribed edge angle),
+        ``My`` the pitching torque, ``Fy`` the lateral force the binding holds.
+        """
+        sysm = self.system
+        qa = self.q_abs
+        s = sysm.foundation.surface(qa)
+        b = _binding_position(sysm, qa)
+        W = sysm.maps.weight
+        f_snow = (W * s.integral.F)[:, None] * s.normal
+        m_snow = (W * s.integral.M)[:, None] * s.normal
+        torque = np.cross(s.u[:, 0:3] - b, f_snow).sum(0) + np.cross(s.u[:, 3:6], m_snow).sum(0)
+        force = f_snow.sum(0)
+        n0 = sysm.normal_at_binding
+        if sysm.dead_load:
+            fd = -(W * sysm.rho * sysm.g * np.cos(sysm.edge_angle))[:, None] * n0
+            torque += np.cross(s.u[:, 0:3] - b, fd).sum(0)
+            force += fd.sum(0)
+        bm = sysm.boot_maps
+        ub = bm.evaluate(qa)
+        fb = np.array([self.load.Fz]) if self.load.is_point_load else self.load.line_load(bm.x)
+        fboot = -(bm.weight * fb)[:, None] * n0
+        torque += np.cross(ub[:, 0:3] - b, fboot).sum(0)
+        force += fboot.sum(0)
+        # what the binding must add to bring the ski into equilibrium
+        return {"Mx": float(-torque[0]), "My_residual": float(-torque[1]), "Mz": float(-torque[2]),
+                "Fx": float(-force[0]), "Fy": float(-force[1]), "Fz_residual": float(-force[2])}
+
+    @property
+    def Mx(self) -> float:
+        """Edging torque at the binding [N m]: the reaction of the prescribed edge angle."""
+        return self.binding_torques["Mx"]
+
+    @cached_property
+    def snow_force(self) -> np.ndarray:
+        """Resultant snow force on the ski [N] (world frame)."""
+        return self.system.foundation.resultant(self.q_abs)[0]
+
+    def summary(self) -> dict[str, float]:
+        run = self.running
+        out = {"Fz": self.load.Fz, "My": self.load.My, "phi_deg": float(np.degrees(self.edge_angle)),
+               "Mx": self.Mx, "contact_ratio": run.contact_ratio, "max_pressure": run.max_pressure,
+               "max_pressure_x": run.max_pressure_x, "max_penetration": run.max_penetration,
+               "binding_lateral_force": self.binding_torques["Fy"]}
+        if self.edge_angle != 0:
+            out["r"] = float(run.turn_radius().radius)
+        return out
+
+
+def _binding_position(system: SkiSystem, q_abs: np.ndarray) -> np.ndarray:
+    m = system.element.coordinates_per_node
+    node = q_abs.reshape(-1, m)[system.mesh.binding_node]
+    return np.array([node[0], 0.0, node[1]]) if system.element.planar else node[0:3].copy()
+
+
+def _nearest_state(system: SkiSystem, x: np.ndarray):
+    """The snow memory of the integration point nearest to each station."""
+    state = system.foundation.state
+    nearest = np.abs(x[:, None] - system.maps.x[None, :]).argmin(axis=1)
+    return state.__class__(**{k: v[nearest] for k, v in vars(state).items()})
+
+
+def solve_static(system: SkiSystem, load: BootLoad, edge_angle: float = 0.0, *,
+                 initial: np.ndarray | None = None, equilibrium_tolerance: float = 1e-6) -> StaticSolution:
+    """Apply ``load`` with ``edge_angle`` [rad] at the binding and solve statics.
+
+    ``initial`` are displacement coordinates to start Newton from (default: the
+    rigid ski sunk until the snow carries the load).  Raises ConvergenceError when
+    Newton fails or the snow reaction does not balance the applied load (checked
+    along the snow normal to ``equilibrium_tolerance`` relative).
+    """
+    system.set_loads(load, edge_angle)
+    ok, q, message = system.solve_static(initial)
+    if not ok:
+        raise ConvergenceError(f"static solve failed (Fz = {load.Fz:.1f} N, edge angle "
+                               f"{np.degrees(edge_angle):.2f} deg, snow {system.snow.describe()}): {message}")
+    sol = StaticSolution(system=system, q=q, load=load, edge_angle=float(edge_angle))
+    applied_z = system.applied_force * system.normal_at_binding[2]
+    carried_z = float(sol.snow_force[2])
+    if abs(carried_z - applied_z) > equilibrium_tolerance * max(abs(applied_z), 1.0):
+        raise ConvergenceError(f"the snow carries {carried_z:.3f} N normal to its surface but "
+                               f"{applied_z:.3f} N are applied: not in equilibrium")
+    return sol
