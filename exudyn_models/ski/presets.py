@@ -11,8 +11,17 @@ consistent with Eq. 5.2: L^2/(8D) gives R = 15.61 / 21.33 m, not 15.8 / 20.9 m;
 the presets keep L and D and so have the Eq. 5.2 radii.
 
 The four skis V, B, A, H of Tab. 4.1 (Völkl RS P20, Blizzard Carver, Atomic RS
-Arc, Head Cyber Space) are known by widths, contact length K and ski length only;
-their stiffness is not given, so they get a generic carving-ski EI profile.
+Arc, Head Cyber Space) are known by widths S, M, H, contact length K and ski
+length L only; keys "4.1-V", "4.1-B", "4.1-A", "4.1-H" (Tab. 5.1's "A" and "B" keep
+their names).  Tab. 4.1's ski length L is used as the projected length l and K
+as the contact length, so D = T of Eq. 4.6 and the Eq. 5.2 radius is r_S.  The
+seed gives neither their stiffness nor their mass: they get a *generic*
+carving-ski EI bell (peak 697 N m^2, mean 240.5 N m^2, ends 45 / 21 N m^2: the
+means of skis A and B of Tab. 5.1), GJ = 1.2 EI, and 3.75 kg (the mean of
+Tab. 5.1's masses, which include plate and binding).
+
+``example_layers`` is a typical carving-ski layup (handbook material values, not
+from the seed) for :func:`~exudyn_models.ski.cross_section.ski_from_layers`.
 """
 from __future__ import annotations
 
@@ -47,7 +56,53 @@ def _thickness(x, d_max, d_end):
     return d_end + (d_max - d_end) * np.cos(0.5 * np.pi * u) ** 2
 
 
-PRESETS: dict[str, Callable[[], Ski]] = {"A": ski_A, "B": ski_B}
+_TAB_4_1 = {   # S, M, H [mm], K, L [m] of Tab. 4.1
+    "V": ("Völkl RS P20", 89, 63, 78, 1.80, 1.95),
+    "B": ("Blizzard Carver", 109, 61, 96, 1.77, 1.93),
+    "A": ("Atomic RS Arc", 91, 61, 78, 1.84, 2.03),
+    "H": ("Head Cyber Space", 109, 61, 97, 1.60, 1.80),
+}
+_GENERIC = ("widths, contact length K and ski length (used as projected length) from Tab. 4.1; "
+            "EI, GJ and mass not in the seed: generic carving-ski profile (means of Tab. 5.1's A and B)",)
+
+
+def ski_tab_4_1(letter: str) -> Ski:
+    """Ski V, B, A or H of Tab. 4.1 with a generic carving-ski stiffness (see the module docstring)."""
+    try:
+        model, S, M, H, K, L = _TAB_4_1[letter.upper()]
+    except KeyError:
+        raise ValueError(f"Tab. 4.1 has the skis {sorted(_TAB_4_1)}, not '{letter}'") from None
+    return ski_from_summary(
+        contact_length=K, length=L, shovel_width=S * 1e-3, waist_width=M * 1e-3, tail_width=H * 1e-3,
+        mass=3.75, EI=lambda x: stiffness_profile(x, peak=697.0, mean=240.5, tail_end=45.0, shovel_end=21.0),
+        name=f"4.1-{letter.upper()} ({model})", notes=_GENERIC)
+
+
+def example_layers():
+    """A typical carving-ski layup, bottom to top (handbook values, not from the seed):
+    base with steel edges, glass, titanal, wood core (4 mm at the ends, 13 mm under
+    the binding) with ABS sidewalls, titanal, glass, top sheet."""
+    import numpy as np
+
+    from .cross_section import MATERIALS as M, Layer
+
+    def core(x):
+        x = np.asarray(x, dtype=float)
+        return 0.004 + 0.009 * np.exp(-(x / 0.45) ** 2)
+
+    return [Layer(M["base (UHMW-PE)"], 0.0015, M["steel edge"], 0.0025, name="base and edges"),
+            Layer(M["glass-fibre laminate"], 0.0008, name="lower glass"),
+            Layer(M["titanal"], 0.0005, name="lower titanal"),
+            Layer(M["wood core"], core, M["ABS sidewall"], 0.004, name="core and sidewalls"),
+            Layer(M["titanal"], 0.0005, name="upper titanal"),
+            Layer(M["glass-fibre laminate"], 0.0008, name="upper glass"),
+            Layer(M["top sheet (PA)"], 0.0006, name="top sheet")]
+
+
+PRESETS: dict[str, Callable[[], Ski]] = {
+    "A": ski_A, "B": ski_B,
+    **{f"4.1-{letter}": (lambda letter=letter: ski_tab_4_1(letter)) for letter in _TAB_4_1},
+}
 
 
 def preset(name: str) -> Ski:
