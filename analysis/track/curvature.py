@@ -22,7 +22,7 @@ eigen-decomposition of K (cost ~ n^3, fine for a few thousand points).
 
 Caveat: a smoothing spline is a *natural* cubic spline, x'' = y'' = 0 at both
 ends, so kappa is pulled to 0 over the first and last few point spacings.
-Read radii from the interior (``interior_mask``).
+Read radii from the interior (``interior_mask``, 6 points in by default).
 """
 from __future__ import annotations
 
@@ -135,9 +135,12 @@ class SmoothedTrack:
         xs, ys = self.position()
         return np.hypot(self.x - xs, self.y - ys)
 
-    def interior_mask(self, points: int = 3) -> np.ndarray:
-        """True for data points at least ``points`` spacings from either end, where the
-        natural-spline end condition (kappa = 0 at the ends) no longer dominates."""
+    def interior_mask(self, points: int = 6) -> np.ndarray:
+        """True for data points at least ``points`` spacings from either end.  The
+        natural-spline end condition (kappa = 0 at the ends) decays by about
+        2 - sqrt(3) = 0.27 per point when the spline nearly interpolates (2 % error 3
+        points in, 0.04 % 6 points in on a noise-free arc); with stronger smoothing
+        it reaches as far as the smoothing does."""
         idx = np.arange(self.s.size)
         return (idx >= points) & (idx < self.s.size - points)
 
