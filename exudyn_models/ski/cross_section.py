@@ -197,17 +197,25 @@ class Section:
         return float(part_y + part_z)
 
 
-def section(layers: Sequence[Layer], half_width: float, x: float = 0.0, *, terms: int = 64) -> Section:
-    """The cross-section at station ``x`` [m] of ``layers`` stacked from the running
-    surface up, each across the full width 2 ``half_width`` [m]."""
+def _thicknesses(layers: Sequence[Layer], x: np.ndarray) -> np.ndarray:
+    """Thickness of every layer at every station, shape (layers, stations) [m]; each
+    profile is evaluated once on the whole x array."""
     if not layers:
         raise ValueError("section: no layers given")
+    t = np.array([_evaluate(layer.thickness, x, f"layer {i} ('{layer.label}') thickness")
+                  for i, layer in enumerate(layers)], dtype=float)
+    bad = np.argwhere(~(np.isfinite(t) & (t >= 0)))
+    if bad.size:
+        i, j = bad[0]
+        raise ValueError(f"layer {i} ('{layers[i].label}'): thickness must be >= 0 m, got {t[i, j]} "
+                         f"at x = {x[j]} m")
+    return t
+
+
+def _stack(layers: Sequence[Layer], half_width: float, thicknesses, x: float, terms: int) -> Section:
     w = float(half_width)
     pieces, z = [], 0.0
-    for i, layer in enumerate(layers):
-        t = float(_evaluate(layer.thickness, np.array([float(x)]), f"layer {i} ('{layer.label}') thickness")[0])
-        if not (np.isfinite(t) and t >= 0):
-            raise ValueError(f"layer {i} ('{layer.label}'): thickness must be >= 0 m, got {t} at x = {x} m")
+    for i, (layer, t) in enumerate(zip(layers, thicknesses)):
         if t == 0:
             continue
         e = layer.side_width
@@ -226,17 +234,25 @@ def section(layers: Sequence[Layer], half_width: float, x: float = 0.0, *, terms
     return Section(pieces, w, z, terms=terms)
 
 
+def section(layers: Sequence[Layer], half_width: float, x: float = 0.0, *, terms: int = 64) -> Section:
+    """The cross-section at station ``x`` [m] of ``layers`` stacked from the running
+    surface up, each across the full width 2 ``half_width`` [m]."""
+    t = _thicknesses(layers, np.array([float(x)]))[:, 0]
+    return _stack(layers, half_width, t, float(x), terms)
+
+
 def section_properties(layers: Sequence[Layer], x, half_width, *, terms: int = 64) -> dict[str, np.ndarray]:
     """Thickness d, neutral axis z0, EA, EI, GJ and mass per length at stations ``x``
     with half widths ``half_width`` (arrays of equal length)."""
     x = np.asarray(x, dtype=float).ravel()
     w = np.broadcast_to(np.asarray(half_width, dtype=float), x.shape)
+    t = _thicknesses(layers, x)
     keys = ("thickness", "neutral_axis", "EA", "EI", "GJ", "mass_per_length")
     out = {key: np.empty_like(x) for key in keys}
-    for i, (xi, wi) in enumerate(zip(x, w)):
-        s = section(layers, wi, xi, terms=terms)
+    for j in range(x.size):
+        s = _stack(layers, w[j], t[:, j], x[j], terms)
         for key in keys:
-            out[key][i] = getattr(s, key)
+            out[key][j] = getattr(s, key)
     return out
 
 

@@ -28,6 +28,7 @@ from __future__ import annotations
 from typing import Callable
 
 from .build import ski_from_summary, stiffness_profile
+from .cross_section import MATERIALS, Layer
 from .ski import Ski
 
 _RECONSTRUCTED = ("profiles reconstructed from Tab. 5.1 summary values (Fig. 5.6/5.7 are not numeric)",)
@@ -84,7 +85,7 @@ def example_layers():
     the binding) with ABS sidewalls, titanal, glass, top sheet."""
     import numpy as np
 
-    from .cross_section import MATERIALS as M, Layer
+    M = MATERIALS
 
     def core(x):
         x = np.asarray(x, dtype=float)

@@ -49,3 +49,14 @@ def test_a_placeholder_free_summary_still_works():
     geometry = ski_from_summary(**PLANFORM, EI=1.0, mass=1.0)
     assert ski_from_layers(example_layers(), geometry).mass == pytest.approx(
         ski_from_layers(example_layers(), PLANFORM).mass)
+
+
+def test_thickness_profiles_see_the_whole_station_array():
+    """Profiles may scale by the ski's ends (like the presets' thickness): they are
+    evaluated once on all stations, not one station at a time."""
+    wood = Material("wood", E=10e9, G=0.7e9, density=550.0)
+    ski = ski_from_layers([Layer(wood, lambda x: 0.008 + 0.008 * (1 - (np.asarray(x) / np.asarray(x)[-1]) ** 2))],
+                          PLANFORM)
+    i0 = int(np.argmin(np.abs(ski.x)))
+    assert ski.thickness[i0] == pytest.approx(0.016, rel=1e-3)
+    assert ski.thickness[-1] == pytest.approx(0.008)
