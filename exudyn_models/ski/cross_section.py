@@ -71,19 +71,21 @@ class Layer:
     """One full-width layer, bottom to top.  ``thickness`` [m] is a number, a function
     of x or a pair (x, values) like the other ski profiles.  ``side_material`` fills
     the outer ``side_width`` [m] on each side (steel edges beside the base,
-    sidewalls beside the core)."""
+    sidewalls beside the core; a narrower layer is one whose sides are filled by
+    its neighbour's material); ``side_width`` may vary along x like the thickness."""
 
     material: Material
     thickness: Profile
     side_material: Material | None = None
-    side_width: float = 0.0
+    side_width: Profile = 0.0
     name: str = ""
 
     def __post_init__(self):
-        if (self.side_material is None) != (self.side_width == 0):
+        constant = isinstance(self.side_width, (int, float))
+        if self.side_material is None and not (constant and self.side_width == 0):
+            raise ValueError(f"layer '{self.label}': side_width given without side_material")
+        if self.side_material is not None and constant and not self.side_width > 0:
             raise ValueError(f"layer '{self.label}': give both side_material and side_width > 0, or neither")
-        if not (np.isfinite(self.side_width) and self.side_width >= 0):
-            raise ValueError(f"layer '{self.label}': side_width must be >= 0 m, got {self.side_width}")
 
     @property
     def label(self) -> str:
@@ -197,28 +199,28 @@ class Section:
         return float(part_y + part_z)
 
 
-def _thicknesses(layers: Sequence[Layer], x: np.ndarray) -> np.ndarray:
-    """Thickness of every layer at every station, shape (layers, stations) [m]; each
-    profile is evaluated once on the whole x array."""
+def _profiles(layers: Sequence[Layer], x: np.ndarray, attr: str) -> np.ndarray:
+    """``attr`` (thickness or side_width) of every layer at every station, shape
+    (layers, stations) [m]; each profile is evaluated once on the whole x array."""
     if not layers:
         raise ValueError("section: no layers given")
-    t = np.array([_evaluate(layer.thickness, x, f"layer {i} ('{layer.label}') thickness")
+    t = np.array([_evaluate(getattr(layer, attr), x, f"layer {i} ('{layer.label}') {attr}")
                   for i, layer in enumerate(layers)], dtype=float)
     bad = np.argwhere(~(np.isfinite(t) & (t >= 0)))
     if bad.size:
         i, j = bad[0]
-        raise ValueError(f"layer {i} ('{layers[i].label}'): thickness must be >= 0 m, got {t[i, j]} "
+        raise ValueError(f"layer {i} ('{layers[i].label}'): {attr} must be >= 0 m, got {t[i, j]} "
                          f"at x = {x[j]} m")
     return t
 
 
-def _stack(layers: Sequence[Layer], half_width: float, thicknesses, x: float, terms: int) -> Section:
+def _stack(layers: Sequence[Layer], half_width: float, thicknesses, side_widths, x: float,
+           terms: int) -> Section:
     w = float(half_width)
     pieces, z = [], 0.0
-    for i, (layer, t) in enumerate(zip(layers, thicknesses)):
+    for i, (layer, t, e) in enumerate(zip(layers, thicknesses, side_widths)):
         if t == 0:
             continue
-        e = layer.side_width
         if e > 0:
             if not e < w:
                 raise ValueError(f"layer {i} ('{layer.label}'): side_width {e} m leaves no inner part "
@@ -237,8 +239,9 @@ def _stack(layers: Sequence[Layer], half_width: float, thicknesses, x: float, te
 def section(layers: Sequence[Layer], half_width: float, x: float = 0.0, *, terms: int = 64) -> Section:
     """The cross-section at station ``x`` [m] of ``layers`` stacked from the running
     surface up, each across the full width 2 ``half_width`` [m]."""
-    t = _thicknesses(layers, np.array([float(x)]))[:, 0]
-    return _stack(layers, half_width, t, float(x), terms)
+    xs = np.array([float(x)])
+    return _stack(layers, half_width, _profiles(layers, xs, "thickness")[:, 0],
+                  _profiles(layers, xs, "side_width")[:, 0], float(x), terms)
 
 
 def section_properties(layers: Sequence[Layer], x, half_width, *, terms: int = 64) -> dict[str, np.ndarray]:
@@ -246,11 +249,11 @@ def section_properties(layers: Sequence[Layer], x, half_width, *, terms: int = 6
     with half widths ``half_width`` (arrays of equal length)."""
     x = np.asarray(x, dtype=float).ravel()
     w = np.broadcast_to(np.asarray(half_width, dtype=float), x.shape)
-    t = _thicknesses(layers, x)
+    t, e = _profiles(layers, x, "thickness"), _profiles(layers, x, "side_width")
     keys = ("thickness", "neutral_axis", "EA", "EI", "GJ", "mass_per_length")
     out = {key: np.empty_like(x) for key in keys}
     for j in range(x.size):
-        s = _stack(layers, w[j], t[:, j], x[j], terms)
+        s = _stack(layers, w[j], t[:, j], e[:, j], x[j], terms)
         for key in keys:
             out[key][j] = getattr(s, key)
     return out

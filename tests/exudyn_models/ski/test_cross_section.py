@@ -68,6 +68,18 @@ def test_splitting_a_layer_or_filling_its_sides_with_itself_changes_nothing():
         assert getattr(split, attr) == pytest.approx(getattr(one, attr), rel=1e-12)
 
 
+def test_side_width_may_vary_along_x():
+    """A sidewall whose width follows x: at each station the section equals the one
+    with that constant width."""
+    layers = [Layer(WOOD, 0.012, STEEL, lambda x: 0.002 + 0.002 * np.abs(np.asarray(x)))]
+    props = section_properties(layers, [0.0, 1.0], [0.03, 0.03])
+    for x, e in ((0.0, 0.002), (1.0, 0.004)):
+        s = section([Layer(WOOD, 0.012, STEEL, e)], 0.03)
+        i = int(x)
+        assert props["EI"][i] == pytest.approx(s.EI) and props["GJ"][i] == pytest.approx(s.GJ)
+    assert props["EI"][1] > props["EI"][0]
+
+
 def test_torsion_function_solves_the_poisson_problem():
     s = section([Layer(WOOD, 0.012)], 0.033, terms=200)
     w, d, h = 0.033, 0.012, 1e-4
@@ -144,6 +156,8 @@ def test_section_properties_along_the_ski():
     (lambda: section([Layer(WOOD, 0.01, STEEL, 0.04)], 0.03), "side_width 0.04 m leaves no inner part"),
     (lambda: section([Layer(WOOD, 0.0)], 0.03), "zero thickness"),
     (lambda: Layer(WOOD, 0.01, STEEL), "both side_material and side_width"),
+    (lambda: Layer(WOOD, 0.01, None, 0.002), "side_width given without side_material"),
+    (lambda: section([Layer(WOOD, 0.01, STEEL, lambda x: -0.001 + 0 * x)], 0.03), "side_width must be >= 0"),
     (lambda: Material("bad", E=-1.0, G=1.0, density=1.0), "E must be > 0"),
     (lambda: section([Layer(WOOD, 0.01)], 0.0), "half width"),
 ])
