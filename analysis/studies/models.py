@@ -1,0 +1,224 @@
+"""Study models: what a sweep can vary, what it gets back, and the function that computes it.
+
+A study model is a plain description of a point function: the parameters it
+takes (unit, default, valid range or choices), the outputs it returns (unit,
+kind) and ``evaluate(point: dict) -> dict``, a top-level importable function so
+that Dask workers can import it by name.  The engine knows no physics; a domain
+registers its models here (``exudyn_models`` registers ``carved_turn``), the same
+way domains register effects with :mod:`analysis.diagnosis`.
+
+A model reports non-convergence either by raising, or by returning
+``{"converged": False, "reason": "..."}``; either way the point is recorded as
+failed with that reason and the other outputs are dropped (a non-converged
+solve returns nothing that looks like a result).
+
+Models are found by name after their module has been imported, through the
+``skisnow.study_models`` entry-point group of installed packages, or directly as
+``"package.module:ATTRIBUTE"`` (a :class:`StudyModel` object).
+"""
+from __future__ import annotations
+
+import importlib
+import math
+from dataclasses import dataclass, field
+from importlib import metadata
+from typing import Any, Callable, Mapping, Sequence
+
+ENTRY_POINT_GROUP = "skisnow.study_models"
+
+PARAMETER_KINDS = ("float", "int", "choice")
+OUTPUT_KINDS = ("float", "int", "bool", "str")
+
+
+@dataclass(frozen=True)
+class StudyParameter:
+    """One input of a study model.
+
+    ``kind`` is ``"float"`` or ``"int"`` (with optional ``lower``/``upper``,
+    inclusive) or ``"choice"`` (one of ``choices``, e.g. a ski name).  Angles at
+    the user's edge carry ``_deg`` in the name and ``unit="deg"``.
+    """
+
+    name: str
+    default: Any
+    unit: str = ""
+    lower: float | None = None
+    upper: float | None = None
+    choices: tuple = ()
+    kind: str = "float"
+    description: str = ""
+
+    def __post_init__(self):
+        if self.kind not in PARAMETER_KINDS:
+            raise ValueError(f"parameter '{self.name}': kind must be one of {PARAMETER_KINDS}, "
+                             f"got '{self.kind}'")
+        if self.kind == "choice" and not self.choices:
+            raise ValueError(f"parameter '{self.name}': a choice parameter needs its choices")
+        if self.kind != "choice" and self.choices:
+            raise ValueError(f"parameter '{self.name}': only choice parameters have choices")
+        if self.lower is not None and self.upper is not None and not self.lower <= self.upper:
+            raise ValueError(f"parameter '{self.name}': lower {self.lower} > upper {self.upper}")
+        problem = self.check(self.default)
+        if problem:
+            raise ValueError(f"parameter '{self.name}': default {problem}")
+
+    def check(self, value: Any) -> str | None:
+        """Why ``value`` is not valid for this parameter, or ``None``."""
+        if self.kind == "choice":
+            if value not in self.choices:
+                return f"{value!r} is not one of {list(self.choices)}"
+            return None
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            return f"{value!r} is not a number"
+        if not math.isfinite(value):
+            return f"{value!r} is not finite"
+        if self.kind == "int" and value != int(value):
+            return f"{value!r} is not a whole number"
+        if self.lower is not None and value < self.lower:
+            return f"{value!r} is below the valid range {self.valid_range()}"
+        if self.upper is not None and value > self.upper:
+            return f"{value!r} is above the valid range {self.valid_range()}"
+        return None
+
+    def valid_range(self) -> str:
+        lo = "-inf" if self.lower is None else f"{self.lower:g}"
+        hi = "inf" if self.upper is None else f"{self.upper:g}"
+        return f"[{lo}, {hi}]" + (f" {self.unit}" if self.unit else "")
+
+
+@dataclass(frozen=True)
+class StudyOutput:
+    """One result of a study model: ``kind`` is float, int, bool or str."""
+
+    name: str
+    unit: str = ""
+    kind: str = "float"
+    description: str = ""
+
+    def __post_init__(self):
+        if self.kind not in OUTPUT_KINDS:
+            raise ValueError(f"output '{self.name}': kind must be one of {OUTPUT_KINDS}, got '{self.kind}'")
+
+
+@dataclass(frozen=True)
+class StudyModel:
+    """A registered point function with its parameters and outputs.
+
+    ``evaluate`` must be a module-level function (workers import it by name).
+    ``version`` enters the identity of a sweep: bump it when the physics
+    changes, so that an old output folder is not resumed with new code.
+    ``plots`` are default plot descriptions (see :mod:`analysis.studies.plots`)
+    and ``references`` named reference curves those plots may draw, each
+    ``f(columns: dict[str, list]) -> list[(x, y, label)]``.
+    """
+
+    name: str
+    evaluate: Callable[[dict], dict]
+    parameters: tuple[StudyParameter, ...]
+    outputs: tuple[StudyOutput, ...]
+    description: str = ""
+    version: str = "1"
+    plots: tuple[Mapping[str, Any], ...] = ()
+    references: Mapping[str, Callable] = field(default_factory=dict)
+
+    def __post_init__(self):
+        module = getattr(self.evaluate, "__module__", None)
+        qualname = getattr(self.evaluate, "__qualname__", "")
+        if module in (None, "__main__") or "<" in qualname:
+            raise ValueError(f"study model '{self.name}': evaluate must be a top-level function of an "
+                             f"importable module (got {module}:{qualname}); Dask workers import it by name")
+        for kind, items in (("parameter", self.parameters), ("output", self.outputs)):
+            names = [item.name for item in items]
+            twice = sorted({n for n in names if names.count(n) > 1})
+            if twice:
+                raise ValueError(f"study model '{self.name}': {kind}(s) {twice} declared twice")
+        both = sorted(set(self.parameter_names) & set(self.output_names))
+        if both:
+            raise ValueError(f"study model '{self.name}': {both} are both parameter and output")
+
+    @property
+    def parameter_names(self) -> list[str]:
+        return [p.name for p in self.parameters]
+
+    @property
+    def output_names(self) -> list[str]:
+        return [o.name for o in self.outputs]
+
+    @property
+    def function_name(self) -> str:
+        return f"{self.evaluate.__module__}:{self.evaluate.__qualname__}"
+
+    def parameter(self, name: str) -> StudyParameter:
+        for p in self.parameters:
+            if p.name == name:
+                return p
+        raise KeyError(f"study model '{self.name}' has no parameter '{name}'; "
+                       f"its parameters are {self.parameter_names}")
+
+    def output(self, name: str) -> StudyOutput:
+        for o in self.outputs:
+            if o.name == name:
+                return o
+        raise KeyError(f"study model '{self.name}' has no output '{name}'; its outputs are {self.output_names}")
+
+    def defaults(self) -> dict[str, Any]:
+        return {p.name: p.default for p in self.parameters}
+
+
+_MODELS: dict[str, StudyModel] = {}
+_LOADED = False
+_LOAD_ERRORS: dict[str, str] = {}
+
+
+def register_model(model: StudyModel, *, replace: bool = False) -> StudyModel:
+    """Make ``model`` available to sweeps under ``model.name``."""
+    old = _MODELS.get(model.name)
+    if old is not None and old is not model and not replace:
+        if old.function_name != model.function_name:
+            raise ValueError(f"a study model named '{model.name}' is already registered "
+                             f"({old.function_name}); pass replace=True")
+    _MODELS[model.name] = model
+    return model
+
+
+def unregister_model(name: str) -> None:
+    _MODELS.pop(name, None)
+
+
+def load_plugins() -> dict[str, str]:
+    """Import the modules of the entry-point group once; return import errors by name."""
+    global _LOADED
+    if not _LOADED:
+        _LOADED = True
+        for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
+            try:
+                importlib.import_module(ep.value.split(":")[0])
+            except Exception as exc:  # reported, never fatal: other models still work
+                _LOAD_ERRORS[ep.name] = f"{type(exc).__name__}: {exc}"
+    return dict(_LOAD_ERRORS)
+
+
+def model_names() -> list[str]:
+    load_plugins()
+    return sorted(_MODELS)
+
+
+def get_model(name: str) -> StudyModel:
+    """The model registered as ``name``, or the object ``"package.module:ATTRIBUTE"``."""
+    if ":" in name:
+        module_name, _, attribute = name.partition(":")
+        try:
+            obj = getattr(importlib.import_module(module_name), attribute)
+        except (ImportError, AttributeError) as exc:
+            raise KeyError(f"cannot load study model '{name}': {type(exc).__name__}: {exc}") from None
+        if not isinstance(obj, StudyModel):
+            raise KeyError(f"'{name}' is a {type(obj).__name__}, not a StudyModel")
+        return obj
+    load_plugins()
+    try:
+        return _MODELS[name]
+    except KeyError:
+        hint = f" (its module failed to import: {_LOAD_ERRORS[name]})" if name in _LOAD_ERRORS else ""
+        raise KeyError(f"no study model named '{name}'{hint}; registered: {sorted(_MODELS)}") from None
+
+
