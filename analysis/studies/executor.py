@@ -182,7 +182,8 @@ def run_points(function: Callable[[dict], dict], points: Sequence[Mapping[str, A
 def _run_on_cluster(client, function, batches, record) -> None:
     from distributed import as_completed
 
-    futures = {client.submit(evaluate_batch, function, batch, pure=False): batch for batch in batches}
+    submitted = client.map(evaluate_batch, [function] * len(batches), batches, pure=False)
+    futures = dict(zip(submitted, batches))
     try:
         for future in as_completed(futures):
             batch = futures.pop(future)

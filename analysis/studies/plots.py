@@ -3,12 +3,12 @@
 Kinds (keys in brackets are optional):
 
 - ``scatter``: ``x``, ``y`` [``by``: one colour per value of this column;
-  ``reference``: reference curves the model names, e.g. Howe's r_hard;
-  ``logx``, ``logy``];
+  ``reference``: reference curves the model names, e.g. Howe's r_hard];
 - ``boundary``: ``x``, ``y``, ``flag`` (a bool output such as ``skid``): the
   points with and without the flag over the (x, y) plane and, for each value of
   ``y``, the switch between them (:func:`switch_points`) [``band = [lo, hi]``
   with ``band_label``: a range to compare with, e.g. Brown's 40 to 70 deg];
+  both kinds take [``logx``, ``logy``: logarithmic axes];
 - ``sobol``: ``output``: first-order and total Sobol indices with their 95 %
   bootstrap intervals (saltelli designs).
 
@@ -22,7 +22,7 @@ from typing import Any, Callable, Mapping, Sequence
 
 KEYS = {
     "scatter": ({"x", "y"}, {"by", "reference", "logx", "logy"}),
-    "boundary": ({"x", "y", "flag"}, {"band", "band_label"}),
+    "boundary": ({"x", "y", "flag"}, {"band", "band_label", "logx", "logy"}),
     "sobol": ({"output"}, set()),
 }
 COMMON = {"kind", "title", "name"}
@@ -114,7 +114,7 @@ def draw(desc: Mapping[str, Any], columns: Mapping[str, list], folder: str | Pat
         ax.set_ylabel(label(desc["y"]))
     else:
         _sobol(ax, desc, (sensitivity or {}).get(desc["output"]))
-    ax.set_title(desc.get("title", plot_name(desc).replace("_", " ")))
+    ax.set_title(desc.get("title") or _default_title(desc))
     ax.grid(True, alpha=0.3)
     fig.tight_layout()
     path = Path(folder) / f"{plot_name(desc)}.png"
@@ -122,6 +122,14 @@ def draw(desc: Mapping[str, Any], columns: Mapping[str, list], folder: str | Pat
     fig.savefig(path, dpi=110)
     plt.close(fig)
     return path
+
+
+def _default_title(desc):
+    if desc["kind"] == "scatter":
+        return f"{desc['y']} against {desc['x']}"
+    if desc["kind"] == "boundary":
+        return f"{desc['flag']} over {desc['x']} and {desc['y']}"
+    return f"Sobol indices of {desc['output']}"
 
 
 def _rows(columns, *names):
@@ -145,10 +153,7 @@ def _scatter(ax, desc, columns, references):
     if failed:
         ax.text(0.99, 0.01, f"{failed} point(s) without a value not shown", transform=ax.transAxes,
                 ha="right", va="bottom", fontsize=8, color="0.4")
-    if desc.get("logx"):
-        ax.set_xscale("log")
-    if desc.get("logy"):
-        ax.set_yscale("log")
+    _log_axes(ax, desc)
     if by or desc.get("reference"):
         ax.legend(fontsize=8)
 
@@ -168,7 +173,15 @@ def _boundary(ax, desc, columns):
     if desc.get("band"):
         lo, hi = desc["band"]
         ax.axvspan(lo, hi, color="0.85", zorder=0, label=desc.get("band_label", f"{lo} to {hi}"))
+    _log_axes(ax, desc)
     ax.legend(fontsize=8)
+
+
+def _log_axes(ax, desc):
+    if desc.get("logx"):
+        ax.set_xscale("log")
+    if desc.get("logy"):
+        ax.set_yscale("log")
 
 
 def _sobol(ax, desc, indices):

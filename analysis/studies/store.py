@@ -7,6 +7,7 @@
     points.jsonl    one JSON record per finished point, appended as points finish
     results.csv     the table: index, every input, every output, status, reason
     results.parquet the same table with column types and units in its metadata
+    .lock           held while a process writes here: two runs into one folder are refused
 
 A folder that holds another run's results (another fingerprint), or files that
 are not a run of ours, is refused with a clear error before anything is
@@ -30,6 +31,7 @@ MANIFEST = "run.json"
 RECORDS = "points.jsonl"
 TABLE_CSV = "results.csv"
 TABLE_PARQUET = "results.parquet"
+LOCK = ".lock"
 FORMAT = "skisnow-run/1"
 
 
@@ -95,6 +97,7 @@ class RunStore:
         self.folder = folder
         self.manifest = manifest
         self._file = None
+        self._lock = _lock(folder)
 
     @classmethod
     def open(cls, folder: str | Path, manifest: Mapping[str, Any]) -> "RunStore":
@@ -164,12 +167,31 @@ class RunStore:
         if self._file is not None:
             self._file.close()
             self._file = None
+        if self._lock is not None:
+            self._lock.close()  # releases the lock
+            self._lock = None
 
     def __enter__(self):
         return self
 
     def __exit__(self, *exc):
         self.close()
+
+
+def _lock(folder: Path):
+    """Hold ``.lock`` in ``folder`` while this process writes there (released when it dies)."""
+    try:
+        import fcntl
+    except ImportError:  # not on this platform: no guard against two writers
+        return None
+    handle = open(folder / LOCK, "a")
+    try:
+        fcntl.flock(handle, fcntl.LOCK_EX | fcntl.LOCK_NB)
+    except OSError:
+        handle.close()
+        raise StoreError(f"{folder}: another process is running this sweep right now; wait for it "
+                         f"or stop it") from None
+    return handle
 
 
 def _another_run(folder: Path, old: Mapping, new: Mapping) -> str:

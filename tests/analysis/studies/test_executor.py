@@ -34,7 +34,9 @@ def test_serial_and_two_workers_give_identical_records(client):
     pts = points()
     serial = run_points(skiing_equation_point, pts, workers=0, progress=False)
     dask = run_points(skiing_equation_point, pts, scheduler=client, progress=False)
-    batched = run_points(skiing_equation_point, pts, scheduler=client, batch_size=5, progress=False)
+    # by address, as `skisnow sweep --scheduler ADDRESS` connects
+    batched = run_points(skiing_equation_point, pts, scheduler=client.scheduler.address, batch_size=5,
+                         progress=False)
     assert signature(serial) == signature(dask) == signature(batched)
     assert [r.index for r in dask.records] == list(range(len(pts)))
 

@@ -78,3 +78,11 @@ def test_results_table_quotes_text_leaves_failed_outputs_empty_and_types_parquet
     assert str(table.schema.field("skid").type) == "bool" and str(table.schema.field("v").type) == "double"
     assert table.column("r").to_pylist() == [12.25, None]
     assert table.column("converged").to_pylist() == [True, False]
+
+
+def test_two_processes_cannot_write_one_folder_at_once(tmp_path):
+    store = RunStore.open(tmp_path / "run", manifest())
+    with pytest.raises(StoreError, match="another process is running this sweep"):
+        RunStore.open(tmp_path / "run", manifest())
+    store.close()
+    RunStore.open(tmp_path / "run", manifest()).close()
