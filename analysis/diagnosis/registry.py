@@ -10,18 +10,16 @@ call :func:`register_effect` before running a diagnosis.
 """
 from __future__ import annotations
 
-import importlib
-from importlib import metadata
 from typing import Callable
 
+from ..plugins import EntryPointModules
 from .effect import Effect
 
 _EXPERIMENTS: dict[str, Callable] = {}
 _EFFECTS: dict[str, Effect] = {}
-_LOADED = False
-_LOAD_ERRORS: dict[str, str] = {}
 
 ENTRY_POINT_GROUP = "skisnow.experiments"
+_PLUGINS = EntryPointModules(ENTRY_POINT_GROUP)
 
 
 def register_experiment(kind: str, factory: Callable) -> None:
@@ -43,15 +41,7 @@ def unregister_effect(effect_id: str) -> None:
 
 def load_plugins() -> dict[str, str]:
     """Import every module of the entry-point group once; return import errors by name."""
-    global _LOADED
-    if not _LOADED:
-        _LOADED = True
-        for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
-            try:
-                importlib.import_module(ep.value.split(":")[0])
-            except Exception as exc:  # reported, never fatal: other domains still work
-                _LOAD_ERRORS[ep.name] = f"{type(exc).__name__}: {exc}"
-    return dict(_LOAD_ERRORS)
+    return _PLUGINS.load()
 
 
 def experiment_factory(kind: str) -> Callable:
@@ -59,7 +49,7 @@ def experiment_factory(kind: str) -> Callable:
     try:
         return _EXPERIMENTS[kind]
     except KeyError:
-        hint = f" (its module failed to import: {_LOAD_ERRORS[kind]})" if kind in _LOAD_ERRORS else ""
+        hint = _PLUGINS.hint(kind)
         raise KeyError(f"no experiment registered for '{kind}'{hint}; "
                        f"registered: {sorted(_EXPERIMENTS)}") from None
 

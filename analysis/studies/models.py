@@ -21,10 +21,12 @@ from __future__ import annotations
 import importlib
 import math
 from dataclasses import dataclass, field
-from importlib import metadata
-from typing import Any, Callable, Mapping, Sequence
+from typing import Any, Callable, Mapping
+
+from ..plugins import EntryPointModules
 
 ENTRY_POINT_GROUP = "skisnow.study_models"
+_PLUGINS = EntryPointModules(ENTRY_POINT_GROUP)
 
 PARAMETER_KINDS = ("float", "int", "choice")
 OUTPUT_KINDS = ("float", "int", "bool", "str")
@@ -166,8 +168,6 @@ class StudyModel:
 
 
 _MODELS: dict[str, StudyModel] = {}
-_LOADED = False
-_LOAD_ERRORS: dict[str, str] = {}
 
 
 def register_model(model: StudyModel, *, replace: bool = False) -> StudyModel:
@@ -187,15 +187,7 @@ def unregister_model(name: str) -> None:
 
 def load_plugins() -> dict[str, str]:
     """Import the modules of the entry-point group once; return import errors by name."""
-    global _LOADED
-    if not _LOADED:
-        _LOADED = True
-        for ep in metadata.entry_points(group=ENTRY_POINT_GROUP):
-            try:
-                importlib.import_module(ep.value.split(":")[0])
-            except Exception as exc:  # reported, never fatal: other models still work
-                _LOAD_ERRORS[ep.name] = f"{type(exc).__name__}: {exc}"
-    return dict(_LOAD_ERRORS)
+    return _PLUGINS.load()
 
 
 def model_names() -> list[str]:
@@ -218,7 +210,7 @@ def get_model(name: str) -> StudyModel:
     try:
         return _MODELS[name]
     except KeyError:
-        hint = f" (its module failed to import: {_LOAD_ERRORS[name]})" if name in _LOAD_ERRORS else ""
+        hint = _PLUGINS.hint(name)
         raise KeyError(f"no study model named '{name}'{hint}; registered: {sorted(_MODELS)}") from None
 
 
