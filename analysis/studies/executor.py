@@ -110,7 +110,7 @@ def evaluate_batch(function: Callable, batch: Sequence[tuple[int, str, Mapping]]
 def run_points(function: Callable[[dict], dict], points: Sequence[Mapping[str, Any]], *,
                folder=None, scheduler=None, workers: int | None = None, batch_size: int = 1,
                progress: bool = True, label: str | None = None, identity: str | None = None,
-               manifest: Mapping[str, Any] | None = None,
+               manifest: Mapping[str, Any] | None = None, retry_failed: bool = False,
                on_record: Callable[[PointRecord], None] | None = None) -> RunResult:
     """Evaluate ``function`` at every point; return the records in point order.
 
@@ -119,8 +119,10 @@ def run_points(function: Callable[[dict], dict], points: Sequence[Mapping[str, A
     make the run's fingerprint: another fingerprint in the same folder is an
     error.  ``manifest`` adds information to the folder's ``run.json``.
     ``batch_size`` points go to a worker per task (fewer, larger tasks for
-    cheap points).  ``on_record`` is called in this process for every newly
-    finished point.
+    cheap points).  ``retry_failed`` computes the stored failed points again
+    (after a cluster trouble, or a fixed model bug of the same version); their
+    new records replace the old.  ``on_record`` is called in this process for
+    every newly finished point.
     """
     if batch_size < 1:
         raise ValueError(f"batch_size must be >= 1, got {batch_size}")
@@ -142,6 +144,8 @@ def run_points(function: Callable[[dict], dict], points: Sequence[Mapping[str, A
         info.update(manifest or {})
         store = RunStore.open(folder, info)
         done = store.finished(keys)
+    if retry_failed:
+        done = {i: r for i, r in done.items() if r.ok}
     todo = [i for i in range(len(points)) if i not in done]
     batches = [[(i, keys[i], points[i]) for i in todo[s:s + batch_size]]
                for s in range(0, len(todo), batch_size)]

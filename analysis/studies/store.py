@@ -153,7 +153,7 @@ class RunStore:
             if not 0 <= record.index < len(keys) or keys[record.index] != record.key:
                 raise StoreError(f"{path}, line {lineno}: record of point {record.index} does not belong "
                                  f"to this run (its point differs)")
-            done.setdefault(record.index, record)
+            done[record.index] = record  # a retried point's later record replaces the earlier
         return done
 
     def append(self, records: Iterable[PointRecord]) -> None:

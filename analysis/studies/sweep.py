@@ -54,7 +54,7 @@ def output_folder(spec: SweepSpec, out: str | Path | None = None) -> Path:
 
 
 def run_sweep(spec: SweepSpec, *, out: str | Path | None = None, scheduler=None, workers: int | None = None,
-              progress: bool = True, draw_plots: bool = True,
+              progress: bool = True, draw_plots: bool = True, retry_failed: bool = False,
               on_record: Callable | None = None) -> SweepResult:
     """Run (or resume) the sweep of ``spec``; see the module docstring."""
     model = spec.model
@@ -67,7 +67,7 @@ def run_sweep(spec: SweepSpec, *, out: str | Path | None = None, scheduler=None,
     run = run_points(function, points, folder=folder, scheduler=scheduler, workers=workers,
                      batch_size=spec.batch_size, progress=progress, label=f"sweep {model.name}",
                      identity=f"{model.name}@{model.version}:{model.function_name}",
-                     manifest=manifest, on_record=on_record)
+                     manifest=manifest, retry_failed=retry_failed, on_record=on_record)
 
     columns = results_columns(points, run.records, model.parameter_names, spec.outputs)
     units = {p.name: p.unit for p in model.parameters}

@@ -37,6 +37,8 @@ def register(subparsers) -> None:
                    "worker per core); 0 runs the points in this process without Dask")
     p.add_argument("--out", metavar="DIR", help="output folder (default: the spec's 'out', else "
                    "skisnow-output/sweep/<spec name>)")
+    p.add_argument("--retry-failed", action="store_true", help="when resuming, compute the points "
+                   "that failed again (e.g. after workers were lost)")
     p.add_argument("--no-plots", action="store_true", help="write the tables only")
     p.add_argument("--quiet", action="store_true", help="no progress bar")
     p.set_defaults(func=run)
@@ -60,7 +62,8 @@ def run(args) -> int:
     previous = signal.signal(signal.SIGTERM, _interrupt)  # a terminated sweep closes its cluster
     try:
         result = run_sweep(spec, out=args.out, scheduler=args.scheduler, workers=args.workers,
-                           progress=not args.quiet, draw_plots=not args.no_plots)
+                           progress=not args.quiet, draw_plots=not args.no_plots,
+                           retry_failed=args.retry_failed)
     except KeyboardInterrupt:
         print("skisnow: sweep stopped; finished points are stored: run the same command again to resume",
               file=sys.stderr)

@@ -140,3 +140,29 @@ def test_bad_arguments():
     with pytest.raises(ExecutorError, match="cannot reach the Dask scheduler tcp://127.0.0.1:9"):
         with connect("tcp://127.0.0.1:9", timeout="0.5s"):
             pass
+
+
+BROKEN = {"on": True}
+
+
+def sometimes_broken(point: dict) -> dict:
+    if BROKEN["on"] and point["x"] > 1:
+        raise RuntimeError("cluster trouble")
+    return {"y": 2 * point["x"]}
+
+
+def test_retry_failed_recomputes_only_the_failed_points(tmp_path):
+    pts = [{"x": float(i)} for i in range(4)]
+    first = run_points(sometimes_broken, pts, folder=tmp_path / "run", workers=0, progress=False)
+    assert [r.ok for r in first.records] == [True, True, False, False]
+    BROKEN["on"] = False
+    try:
+        again = run_points(sometimes_broken, pts, folder=tmp_path / "run", workers=0, progress=False)
+        assert again.computed == 0 and again.n_failed == 2  # plain resume keeps the stored failures
+        retried = run_points(sometimes_broken, pts, folder=tmp_path / "run", workers=0, progress=False,
+                             retry_failed=True)
+        assert (retried.resumed, retried.computed, retried.n_failed) == (2, 2, 0)
+        final = run_points(sometimes_broken, pts, folder=tmp_path / "run", workers=0, progress=False)
+        assert [r.outputs["y"] for r in final.records] == [0.0, 2.0, 4.0, 6.0] and final.computed == 0
+    finally:
+        BROKEN["on"] = True
