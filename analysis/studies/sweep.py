@@ -80,7 +80,10 @@ def run_sweep(spec: SweepSpec, *, out: str | Path | None = None, scheduler=None,
 
     if spec.design == "saltelli":
         result.sensitivity, problems = indices_for(spec, columns)
-        result.notes += [f"no Sobol indices: {text}" for text in problems.values()]
+        same: dict[str, list[str]] = {}  # outputs failing for the same reason share one note
+        for name, text in problems.items():
+            same.setdefault(text.removeprefix(f"{name}: "), []).append(name)
+        result.notes += [f"no Sobol indices of {', '.join(names)}: {text}" for text, names in same.items()]
         if result.sensitivity:
             rows = [row for indices in result.sensitivity for row in indices.rows()]
             sens = {key: [row[key] for row in rows] for key in rows[0]}
