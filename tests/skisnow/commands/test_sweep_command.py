@@ -68,3 +68,13 @@ def test_scheduler_and_workers_exclude_each_other(tmp_path, capsys):
     spec.write_text(SPEC)
     assert main(["sweep", str(spec), "--workers", "2", "--scheduler", "tcp://127.0.0.1:8786"]) == 2
     assert "exclude each other" in capsys.readouterr().err
+
+
+def test_model_modules_missing_are_skipped_broken_ones_reported(tmp_path, monkeypatch):
+    from skisnow.commands import sweep
+
+    (tmp_path / "broken_models_mod.py").write_text("import no_such_dependency_xyz\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.setattr(sweep, "STUDY_MODEL_MODULES", ("no_such_package_xyz.studies", "broken_models_mod"))
+    problems = sweep.load_study_models()
+    assert list(problems) == ["broken_models_mod"] and "no_such_dependency_xyz" in problems["broken_models_mod"]
