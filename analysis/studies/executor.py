@@ -143,7 +143,11 @@ def run_points(function: Callable[[dict], dict], points: Sequence[Mapping[str, A
                 "versions": library_versions()}
         info.update(manifest or {})
         store = RunStore.open(folder, info)
-        done = store.finished(keys)
+        try:
+            done = store.finished(keys)
+        except Exception:
+            store.close()
+            raise
     if retry_failed:
         done = {i: r for i, r in done.items() if r.ok}
     todo = [i for i in range(len(points)) if i not in done]
