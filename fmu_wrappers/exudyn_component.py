@@ -1,0 +1,109 @@
+"""The base for components backed by an Exudyn system (the ski FMU, the test oscillator).
+
+A subclass builds and assembles its system in ``_build_system`` and maps the
+FMU's variables to it in ``_apply_inputs`` (before each step) and
+``_read_outputs`` (after each step).  This base keeps the system in an
+``ExudynStepper`` and makes the FMU state complete:
+
+* the Exudyn state (ODE2 coordinates, velocities, accelerations, ODE1,
+  algebraic and data coordinates, time) from ``ExudynStepper.get_state``;
+* any Python-side history (a snow surface that remembers its groove, a
+  friction memory) through ``_history_state`` / ``_set_history_state``;
+* the variable values and the component time (``Component.get_state``).
+
+A step Exudyn cannot take (Newton fails, the solution is not finite) becomes
+``StepRejected`` and leaves everything at the start of the step.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import exudyn as exu
+import numpy as np
+
+from .component import Component, ComponentError, StepRejected
+from .exudyn_stepper import ExudynStepper, StepFailed, quiet_settings
+
+
+@dataclass
+class ExudynSystem:
+    """An assembled system: keep the ``SystemContainer`` alive as long as ``mbs`` is used."""
+
+    container: exu.SystemContainer
+    mbs: exu.MainSystem
+    settings: exu.SimulationSettings = field(default_factory=quiet_settings)
+    handles: dict[str, Any] = field(default_factory=dict)   # node/object/load indices the mapping needs
+
+
+class ExudynComponent(Component):
+    """Subclasses implement ``_build_system``, ``_apply_inputs`` and ``_read_outputs``.
+
+    ``max_internal_step`` (s) is read from the parameter of that name if the
+    component declares one, else from the class attribute.
+    """
+
+    max_internal_step: float = 1e-3
+
+    def __init__(self):
+        super().__init__()
+        self.system: ExudynSystem | None = None
+        self.stepper: ExudynStepper | None = None
+
+    # -- hooks for subclasses ---------------------------------------------------------
+    def _build_system(self) -> ExudynSystem:
+        """Validate parameters (raise ``ComponentError``), create and assemble the Exudyn system."""
+        raise NotImplementedError
+
+    def _apply_inputs(self) -> None:
+        """Write the current inputs and tunable parameters into ``self.system`` (before a step)."""
+
+    def _read_outputs(self) -> None:
+        """Compute the outputs from the current Exudyn state into ``self.values`` (after a step)."""
+
+    def _history_state(self) -> dict[str, np.ndarray]:
+        """Python-side history the next step depends on (beyond Exudyn's coordinates)."""
+        return {}
+
+    def _set_history_state(self, arrays: dict[str, np.ndarray]) -> None:
+        """Restore ``_history_state``."""
+
+    def _end_of_step(self) -> None:
+        """Update Python-side history after a successful step (e.g. the snow's memory)."""
+
+    # -- Component hooks ----------------------------------------------------------------
+    def _build(self) -> None:
+        h = float(self.values.get("max_internal_step", self.max_internal_step))
+        if not h > 0:
+            raise ComponentError(f"{self.model_name}: parameter max_internal_step must be > 0 s, got {h!r}")
+        self.system = self._build_system()
+        self._apply_inputs()
+        try:
+            self.stepper = ExudynStepper(self.system.mbs, self.system.settings, h, start_time=self.time)
+        except StepFailed as exc:
+            raise ComponentError(f"{self.model_name}: {exc}") from None
+        self._read_outputs()
+
+    def _advance(self, dt: float) -> None:
+        history = self._history_state()
+        self._apply_inputs()
+        try:
+            self.stepper.step(dt)
+        except StepFailed as exc:
+            self._set_history_state(history)
+            raise StepRejected(f"{self.model_name}: {exc}") from None
+        self._end_of_step()
+        self._read_outputs()
+
+    def _model_state(self) -> dict[str, np.ndarray]:
+        state = {"exudyn." + k: v for k, v in self.stepper.get_state().items()}
+        state.update({"history." + k: np.asarray(v, dtype=float) for k, v in self._history_state().items()})
+        return state
+
+    def _set_model_state(self, arrays: dict[str, np.ndarray]) -> None:
+        exudyn_state = {k[7:]: v for k, v in arrays.items() if k.startswith("exudyn.")}
+        try:
+            self.stepper.set_state(exudyn_state)
+        except ValueError as exc:
+            raise ComponentError(f"{self.model_name}: {exc}") from None
+        self._set_history_state({k[8:]: v for k, v in arrays.items() if k.startswith("history.")})

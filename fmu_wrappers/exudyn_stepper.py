@@ -1,0 +1,174 @@
+"""Advance an assembled Exudyn system one communication step at a time, with exact save/restore.
+
+A co-simulation master asks a component to integrate from ``t`` to ``t + dt``
+with its inputs held constant, and it may roll the component back to an
+earlier communication point.  ``ExudynStepper`` keeps one implicit Exudyn
+solver (``exu.MainSolverImplicitSecondOrder``) alive and restarts it at each
+communication point from the stored state, the pattern of
+``exudyn.interactive.InteractiveDialog`` (Exudyn 1.13):
+
+* the integrator restarts at every communication point from the ODE2
+  coordinates, velocities *and accelerations* of the end of the previous step
+  (accelerations are computed from the equations of motion only once, at the
+  start time), plus ODE1, algebraic and data coordinates and the time;
+* with the trapezoidal rule / Newmark (``spectralRadius = 1`` or
+  ``useNewmark``) this state is complete, so the stepped run is identical to
+  one uninterrupted ``exu.SolveDynamic`` run over the same internal steps
+  (verified in ``tests/fmu_wrappers/test_exudyn_stepper.py``);
+* with generalized-alpha (``spectralRadius < 1``) the solver's algorithmic
+  accelerations cannot be set from Python in Exudyn 1.13 (``GetAAlgorithmic``
+  returns a copy), so each restart begins them at the true accelerations.  The
+  stepped run is then a slightly different (still consistent, second-order)
+  integrator than one uninterrupted run, but it is exactly reproducible:
+  restoring a saved state and repeating the step gives the same numbers.
+
+The state (``get_state``/``set_state``) is a dict of float arrays:
+``ode2``, ``ode2_t``, ``ode2_tt``, ``ode1``, ``ae``, ``data`` and ``time``.
+"""
+from __future__ import annotations
+
+import math
+
+import exudyn as exu
+import numpy as np
+
+STATE_KEYS = ("ode2", "ode2_t", "ode2_tt", "ode1", "ae", "data")
+
+
+class StepFailed(RuntimeError):
+    """Exudyn could not complete a communication step; the system is back at the start of the step."""
+
+
+def quiet_settings(spectral_radius: float = 1.0) -> exu.SimulationSettings:
+    """Simulation settings for stepping inside an FMU: no files, no console output, no step reduction.
+
+    ``spectral_radius = 1`` gives the trapezoidal rule (exact restarts, see the
+    module docstring); use ``< 1`` for numerical damping of high frequencies.
+    """
+    settings = exu.SimulationSettings()
+    settings.solution.file.write = False
+    settings.solution.sensors.active = False
+    settings.timeIntegration.verboseMode = 0
+    settings.timeIntegration.stepInformation = 0
+    settings.timeIntegration.adaptiveStep = False
+    settings.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
+    settings.show.computationTime = False
+    settings.show.statistics = False
+    return settings
+
+
+class ExudynStepper:
+    """Step an assembled ``mbs`` by communication steps of any length.
+
+    Each communication step ``dt`` is split into ``ceil(dt / max_internal_step)``
+    equal internal steps.  ``step`` raises ``StepFailed`` (with Exudyn's own
+    message) and leaves the system at the start of the step when Newton fails
+    or the result is not finite.
+    """
+
+    def __init__(self, mbs: exu.MainSystem, settings: exu.SimulationSettings,
+                 max_internal_step: float, start_time: float = 0.0):
+        if not (max_internal_step > 0 and math.isfinite(max_internal_step)):
+            raise ValueError(f"max_internal_step must be a positive number of seconds, got {max_internal_step!r}")
+        self.mbs = mbs
+        self.settings = settings
+        self.max_internal_step = float(max_internal_step)
+        self.time = float(start_time)
+        self.solver = exu.MainSolverImplicitSecondOrder()
+        ti = settings.timeIntegration
+        ti.startTime = self.time
+        ti.endTime = self.time + self.max_internal_step
+        ti.numberOfSteps = 1
+        # computes the initial accelerations from the equations of motion (once)
+        if not self.solver.InitializeSolver(mbs, settings):
+            raise StepFailed(f"Exudyn could not initialize the solver: {self.solver.GetErrorString()}")
+        self._accelerations = np.array(mbs.systemData.GetODE2Coordinates_tt(exu.ConfigurationType.Current))
+        # later restarts keep the stored accelerations instead of recomputing them
+        ti.generalizedAlpha.computeInitialAccelerations = False
+        ti.generalizedAlpha.resetAccelerations = False
+        self._store_as_initial()
+
+    # -- stepping -----------------------------------------------------------------
+    def internal_steps(self, dt: float) -> int:
+        """Number of equal internal steps for a communication step ``dt`` (at least one)."""
+        return max(1, int(math.ceil(dt / self.max_internal_step * (1.0 - 1e-12))))
+
+    def step(self, dt: float) -> None:
+        """Integrate from ``self.time`` to ``self.time + dt`` (inputs already applied to ``mbs``)."""
+        if not (dt > 0 and math.isfinite(dt)):
+            raise StepFailed(f"the communication step must be a positive finite time, got {dt!r} s")
+        start = self.get_state()
+        ti = self.settings.timeIntegration
+        ti.startTime = self.time
+        ti.endTime = self.time + dt
+        ti.numberOfSteps = self.internal_steps(dt)
+        sd = self.mbs.systemData
+        self.solver.InitializeSolverInitialConditions(self.mbs, self.settings)
+        sd.SetODE2Coordinates_tt(self._accelerations, exu.ConfigurationType.Current)
+        ok = self.solver.SolveSteps(self.mbs, self.settings)
+        message = "" if ok else self.solver.GetErrorString() or "the solver did not converge"
+        if ok:
+            state = self._current_arrays()
+            if not all(np.all(np.isfinite(a)) for a in state.values()):
+                ok, message = False, "the solution is not finite (NaN or infinity)"
+        if not ok:
+            self.set_state(start)
+            raise StepFailed(f"Exudyn could not integrate from t = {start['time'][0]:.9g} s "
+                             f"to {start['time'][0] + dt:.9g} s with {ti.numberOfSteps} internal steps: "
+                             f"{message.strip()}")
+        self.time = self.time + dt
+        self._accelerations = state["ode2_tt"]
+        self._store_as_initial()
+
+    @property
+    def accelerations(self) -> np.ndarray:
+        """ODE2 accelerations at the current time (a copy)."""
+        return self._accelerations.copy()
+
+    # -- state ----------------------------------------------------------------------
+    def _current_arrays(self) -> dict[str, np.ndarray]:
+        sd = self.mbs.systemData
+        cur = exu.ConfigurationType.Current
+        ode2, ode2_t, ode1, ae, data = sd.GetSystemState(cur)
+        return {"ode2": np.array(ode2), "ode2_t": np.array(ode2_t),
+                "ode2_tt": np.array(sd.GetODE2Coordinates_tt(cur)),
+                "ode1": np.array(ode1), "ae": np.array(ae), "data": np.array(data)}
+
+    def _store_as_initial(self) -> None:
+        """Copy the current state to Exudyn's initial configuration (the restart point)."""
+        sd = self.mbs.systemData
+        state = sd.GetSystemState(exu.ConfigurationType.Current)
+        sd.SetSystemState(state, exu.ConfigurationType.Initial)
+        sd.SetODE2Coordinates_tt(self._accelerations, exu.ConfigurationType.Initial)
+
+    def get_state(self) -> dict[str, np.ndarray]:
+        """A deep copy of everything the next step depends on."""
+        state = self._current_arrays()
+        state["ode2_tt"] = self._accelerations.copy()
+        state["time"] = np.array([self.time])
+        return state
+
+    def sizes(self) -> dict[str, int]:
+        sd = self.mbs.systemData
+        return {"ode2": sd.ODE2Size(), "ode2_t": sd.ODE2Size(), "ode2_tt": sd.ODE2Size(),
+                "ode1": sd.ODE1Size(), "ae": sd.AEsize(), "data": sd.DataSize()}
+
+    def set_state(self, state: dict[str, np.ndarray]) -> None:
+        """Restore a state from ``get_state``; raises ``ValueError`` if it does not fit this system."""
+        sizes = self.sizes()
+        for key in STATE_KEYS + ("time",):
+            if key not in state:
+                raise ValueError(f"the saved Exudyn state has no '{key}' array")
+        for key, n in sizes.items():
+            got = np.asarray(state[key]).size
+            if got != n:
+                raise ValueError(f"the saved Exudyn state has {got} '{key}' values, this system has {n}")
+        arrays = {k: np.array(state[k], dtype=float) for k in STATE_KEYS}
+        sd = self.mbs.systemData
+        system_state = [arrays["ode2"], arrays["ode2_t"], arrays["ode1"], arrays["ae"], arrays["data"]]
+        for config in (exu.ConfigurationType.Current, exu.ConfigurationType.Initial):
+            sd.SetSystemState(system_state, config)
+            sd.SetODE2Coordinates_tt(arrays["ode2_tt"], config)
+        self._accelerations = arrays["ode2_tt"]
+        self.time = float(np.asarray(state["time"]).ravel()[0])
+        sd.SetTime(self.time, exu.ConfigurationType.Current)
