@@ -49,7 +49,7 @@ class ComponentAdapter:
 
     # -- values -----------------------------------------------------------------------
     def _getter(self, var: Variable):
-        return lambda: self.component.values[var.name]
+        return lambda: self.component.get(var.name)
 
     def _setter(self, var: Variable):
         def set_value(value):

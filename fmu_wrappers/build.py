@@ -45,6 +45,10 @@ def project_root() -> Path:
 _PROLOGUE = '''import os
 import sys
 
+# pythonfmu's loader releases one reference to this module's namespace each time it instantiates the
+# FMU (a borrowed reference it decrements); keep one more per execution so a second instance works.
+sys.__dict__.setdefault("_skisnow_fmu_namespaces", []).append(globals())
+
 # pythonfmu put this FMU's resources folder on sys.path; find it (the newest entry holding this script).
 _HERE = next((p for p in sys.path if os.path.isfile(os.path.join(p, {script!r}))), None)
 # A package an earlier FMU (or the host) imported stays in sys.modules even if its folder is gone:
@@ -89,10 +93,10 @@ def is_skisnow_fmu(path: Path) -> bool:
         return False
 
 
-def build_fmu(name: str, out_dir: str | Path, fmi_version: int = 2, overwrite: bool = False,
+def build_fmu(name: str | FmuSpec, out_dir: str | Path, fmi_version: int = 2, overwrite: bool = False,
               bundle: bool = True) -> Path:
-    """Build the catalog FMU ``name`` into ``out_dir``; return the path of the ``.fmu`` file."""
-    spec = catalog_spec(name)
+    """Build the FMU ``name`` (a catalog name or an ``FmuSpec``) into ``out_dir``; return its path."""
+    spec = name if isinstance(name, FmuSpec) else catalog_spec(name)
     if fmi_version not in FMI_VERSIONS:
         raise ValueError(f"FMI version must be one of {FMI_VERSIONS}, got {fmi_version!r}")
     out_dir = Path(out_dir)

@@ -111,9 +111,14 @@ class Component:
         self.values: dict[str, float | int | bool | str] = {v.name: v.start for v in self.variables}
         self.time = 0.0
         self.initialized = False
+        self._outputs_stale = False
 
     # -- values -------------------------------------------------------------------
     def get(self, name: str):
+        """A variable's value; outputs reflect inputs set since the last step (direct feedthrough)."""
+        if self._outputs_stale and self.spec[name].causality == "output":
+            self._update_outputs()
+            self._outputs_stale = False
         return self.values[name]
 
     def set(self, name: str, value) -> None:
@@ -127,6 +132,8 @@ class Component:
             raise ComponentError(f"parameter '{name}' of {self.model_name} is fixed and cannot change "
                                  f"after initialization")
         self.values[name] = _coerce(var, value)
+        if self.initialized:
+            self._outputs_stale = True
 
     def non_finite_inputs(self) -> list[str]:
         """Names of real inputs and tunable parameters whose value is NaN or infinite."""
@@ -144,6 +151,8 @@ class Component:
         self.time = float(start_time)
         self._build()
         self.initialized = True
+        self._update_outputs()
+        self._outputs_stale = False
 
     def step(self, current_time: float, dt: float) -> None:
         """Advance from ``current_time`` by ``dt`` with the inputs held; raises ``StepRejected``."""
@@ -160,6 +169,8 @@ class Component:
                                f"({', '.join(repr(self.values[b]) for b in bad)}) at t = {self.time!r} s")
         self._advance(dt)
         self.time = self.time + dt
+        self._update_outputs()
+        self._outputs_stale = False
 
     # -- state ----------------------------------------------------------------------
     def get_state(self) -> dict:
@@ -191,14 +202,18 @@ class Component:
             self._set_model_state({k[6:]: np.array(v) for k, v in state.items() if k.startswith("model.")})
         self.values = {n: _coerce(self.spec[n], v) for n, v in values.items()}
         self.time = float(state["time"])
+        self._outputs_stale = False
 
     # -- hooks for subclasses ---------------------------------------------------------
     def _build(self) -> None:
         """Check the parameters (raise ``ComponentError`` naming one) and build the model."""
 
     def _advance(self, dt: float) -> None:
-        """Integrate from ``self.time`` to ``self.time + dt`` and write the outputs into ``values``."""
+        """Integrate the model's state from ``self.time`` to ``self.time + dt`` (inputs held)."""
         raise NotImplementedError
+
+    def _update_outputs(self) -> None:
+        """Write the outputs into ``values`` from the current state and the current inputs."""
 
     def _model_state(self) -> dict[str, np.ndarray]:
         """The model's own state beyond ``values`` and ``time`` (arrays of floats)."""

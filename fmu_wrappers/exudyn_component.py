@@ -2,8 +2,8 @@
 
 A subclass builds and assembles its system in ``_build_system`` and maps the
 FMU's variables to it in ``_apply_inputs`` (before each step) and
-``_read_outputs`` (after each step).  This base keeps the system in an
-``ExudynStepper`` and makes the FMU state complete:
+``_update_outputs`` (after each step and after inputs change).  This base
+keeps the system in an ``ExudynStepper`` and makes the FMU state complete:
 
 * the Exudyn state (ODE2 coordinates, velocities, accelerations, ODE1,
   algebraic and data coordinates, time) from ``ExudynStepper.get_state``;
@@ -37,10 +37,12 @@ class ExudynSystem:
 
 
 class ExudynComponent(Component):
-    """Subclasses implement ``_build_system``, ``_apply_inputs`` and ``_read_outputs``.
+    """Subclasses implement ``_build_system``, ``_apply_inputs`` and ``_update_outputs``.
 
     ``max_internal_step`` (s) is read from the parameter of that name if the
-    component declares one, else from the class attribute.
+    component declares one, else from the class attribute.  A parameter
+    ``max_communication_step`` (s, 0 = none), if declared, makes longer steps
+    be discarded, so that a master retries with shorter ones.
     """
 
     max_internal_step: float = 1e-3
@@ -58,8 +60,8 @@ class ExudynComponent(Component):
     def _apply_inputs(self) -> None:
         """Write the current inputs and tunable parameters into ``self.system`` (before a step)."""
 
-    def _read_outputs(self) -> None:
-        """Compute the outputs from the current Exudyn state into ``self.values`` (after a step)."""
+    def _update_outputs(self) -> None:
+        """Compute the outputs from the current Exudyn state and inputs into ``self.values``."""
 
     def _history_state(self) -> dict[str, np.ndarray]:
         """Python-side history the next step depends on (beyond Exudyn's coordinates)."""
@@ -82,9 +84,12 @@ class ExudynComponent(Component):
             self.stepper = ExudynStepper(self.system.mbs, self.system.settings, h, start_time=self.time)
         except StepFailed as exc:
             raise ComponentError(f"{self.model_name}: {exc}") from None
-        self._read_outputs()
 
     def _advance(self, dt: float) -> None:
+        limit = float(self.values.get("max_communication_step", 0.0))
+        if limit > 0 and dt > limit * (1.0 + 1e-12):
+            raise StepRejected(f"{self.model_name}: communication step {dt:.6g} s is longer than "
+                               f"max_communication_step = {limit:.6g} s")
         history = self._history_state()
         self._apply_inputs()
         try:
@@ -93,7 +98,6 @@ class ExudynComponent(Component):
             self._set_history_state(history)
             raise StepRejected(f"{self.model_name}: {exc}") from None
         self._end_of_step()
-        self._read_outputs()
 
     def _model_state(self) -> dict[str, np.ndarray]:
         state = {"exudyn." + k: v for k, v in self.stepper.get_state().items()}

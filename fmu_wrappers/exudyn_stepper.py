@@ -5,22 +5,27 @@ with its inputs held constant, and it may roll the component back to an
 earlier communication point.  ``ExudynStepper`` keeps one implicit Exudyn
 solver (``exu.MainSolverImplicitSecondOrder``) alive and restarts it at each
 communication point from the stored state, the pattern of
-``exudyn.interactive.InteractiveDialog`` (Exudyn 1.13):
+``exudyn.interactive.InteractiveDialog`` (Exudyn 1.13).  Two restart modes:
 
-* the integrator restarts at every communication point from the ODE2
-  coordinates, velocities *and accelerations* of the end of the previous step
-  (accelerations are computed from the equations of motion only once, at the
-  start time), plus ODE1, algebraic and data coordinates and the time;
-* with the trapezoidal rule / Newmark (``spectralRadius = 1`` or
-  ``useNewmark``) this state is complete, so the stepped run is identical to
-  one uninterrupted ``exu.SolveDynamic`` run over the same internal steps
-  (verified in ``tests/fmu_wrappers/test_exudyn_stepper.py``);
-* with generalized-alpha (``spectralRadius < 1``) the solver's algorithmic
-  accelerations cannot be set from Python in Exudyn 1.13 (``GetAAlgorithmic``
-  returns a copy), so each restart begins them at the true accelerations.  The
-  stepped run is then a slightly different (still consistent, second-order)
-  integrator than one uninterrupted run, but it is exactly reproducible:
-  restoring a saved state and repeating the step gives the same numbers.
+* ``keep_accelerations=False`` (default, "consistent restart"): at every
+  communication point the accelerations are computed from the equations of
+  motion with the new inputs (``computeInitialAccelerations``), exactly what
+  ``exu.SolveDynamic`` does when called once per communication step.  The
+  integrator then solves the ODE with piecewise-constant inputs from
+  consistent data at every restart, the best basis for co-simulation.
+* ``keep_accelerations=True`` ("continue"): the accelerations of the end of
+  the previous step are kept.  With the trapezoidal rule / Newmark
+  (``spectralRadius = 1``) the stepped run is then identical to one
+  uninterrupted ``exu.SolveDynamic`` run over the same internal steps with a
+  piecewise-constant load, but the trapezoidal rule carries an O(h) error into
+  every step after an input jump (the kept acceleration belongs to the old
+  input).
+
+With generalized-alpha (``spectralRadius < 1``) the solver's algorithmic
+accelerations cannot be set from Python in Exudyn 1.13 (``GetAAlgorithmic``
+returns a copy); each restart begins them at the (kept or computed)
+accelerations.  Either way a step is exactly reproducible: restoring a saved
+state and repeating the step gives the same numbers.
 
 The state (``get_state``/``set_state``) is a dict of float arrays:
 ``ode2``, ``ode2_t``, ``ode2_tt``, ``ode1``, ``ae``, ``data`` and ``time``.
@@ -67,13 +72,14 @@ class ExudynStepper:
     """
 
     def __init__(self, mbs: exu.MainSystem, settings: exu.SimulationSettings,
-                 max_internal_step: float, start_time: float = 0.0):
+                 max_internal_step: float, start_time: float = 0.0, keep_accelerations: bool = False):
         if not (max_internal_step > 0 and math.isfinite(max_internal_step)):
             raise ValueError(f"max_internal_step must be a positive number of seconds, got {max_internal_step!r}")
         self.mbs = mbs
         self.settings = settings
         self.max_internal_step = float(max_internal_step)
         self.time = float(start_time)
+        self.keep_accelerations = bool(keep_accelerations)
         self.solver = exu.MainSolverImplicitSecondOrder()
         ti = settings.timeIntegration
         ti.startTime = self.time
@@ -83,8 +89,7 @@ class ExudynStepper:
         if not self.solver.InitializeSolver(mbs, settings):
             raise StepFailed(f"Exudyn could not initialize the solver: {self.solver.GetErrorString()}")
         self._accelerations = np.array(mbs.systemData.GetODE2Coordinates_tt(exu.ConfigurationType.Current))
-        # later restarts keep the stored accelerations instead of recomputing them
-        ti.generalizedAlpha.computeInitialAccelerations = False
+        ti.generalizedAlpha.computeInitialAccelerations = not self.keep_accelerations
         ti.generalizedAlpha.resetAccelerations = False
         self._store_as_initial()
 
@@ -104,7 +109,8 @@ class ExudynStepper:
         ti.numberOfSteps = self.internal_steps(dt)
         sd = self.mbs.systemData
         self.solver.InitializeSolverInitialConditions(self.mbs, self.settings)
-        sd.SetODE2Coordinates_tt(self._accelerations, exu.ConfigurationType.Current)
+        if self.keep_accelerations:
+            sd.SetODE2Coordinates_tt(self._accelerations, exu.ConfigurationType.Current)
         ok = self.solver.SolveSteps(self.mbs, self.settings)
         message = "" if ok else self.solver.GetErrorString() or "the solver did not converge"
         if ok:

@@ -64,6 +64,8 @@ class MassSpringComponent(ExudynComponent):
         parameter("initial_velocity", 0.0, "m/s", "x' at the start time"),
         parameter("max_internal_step", 1e-3, "s", "largest internal time step of the Exudyn integrator"),
         parameter("spectral_radius", 1.0, description="generalized-alpha spectral radius (1 = trapezoidal rule)"),
+        parameter("max_communication_step", 0.0, "s", "longer communication steps are discarded "
+                  "(the master retries shorter ones); 0 = no limit"),
         input_("force", 0.0, "N", "external force F on the mass along +x"),
         input_("base_position", 0.0, "m", "position x_b of the spring's base"),
         input_("base_velocity", 0.0, "m/s", "velocity v_b of the spring's base"),
@@ -123,7 +125,7 @@ class MassSpringComponent(ExudynComponent):
         mbs.SetObjectParameter(h["spring"], "offset", self.values["base_position"])
         mbs.SetLoadParameter(h["load"], "load", self.values["force"] + c * self.values["base_velocity"])
 
-    def _read_outputs(self) -> None:
+    def _update_outputs(self) -> None:
         sd, h = self.system.mbs.systemData, self.system.handles
         x = float(sd.GetODE2Coordinates()[0])
         v = float(sd.GetODE2Coordinates_t()[0])

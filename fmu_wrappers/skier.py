@@ -144,7 +144,6 @@ class SkierComponent(Component):
             self.y = np.array([w + p["mass"] * g_e / p["leg_stiffness"], w_t, phi_eq, beta, 0.0, 0.0])
         else:
             self.y = np.array([w, w_t, 0.0, beta, 0.0, 0.0])
-        self._write_outputs()
 
     def _check_step_inputs(self) -> None:
         v, r, _, _ = self._inputs()
@@ -172,9 +171,8 @@ class SkierComponent(Component):
             raise StepRejected(f"{self.model_name}: the state is not finite after the step from "
                                f"t = {self.time!r} s by {dt!r} s")
         self.y = y
-        self._write_outputs()
 
-    def _write_outputs(self) -> None:
+    def _update_outputs(self) -> None:
         p = self.values
         _, _, w, w_t = self._inputs()
         u, u_t, phi, beta, x, y = self.y

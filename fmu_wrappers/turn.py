@@ -1,0 +1,137 @@
+"""The coupled turn: the skier FMU loads a ski FMU at the binding, the ski answers with the binding motion.
+
+Coupling (Gauss-Seidel, the skier steps first):
+
+* skier -> ski: the binding loads; for a ski FMU with the ski contract these
+  are the inputs of the same names that it has among ``binding_force_normal``,
+  ``binding_force_lateral``, ``edging_torque``, ``edge_angle``;
+* ski -> skier: ``binding_displacement`` and ``binding_velocity`` (along the
+  load axis, into the snow), and ``turn_radius`` if the ski estimates it.
+
+Until the flexible ski FMU exists, the stand-in is ``SkisnowMassSpring`` with
+the preset ``rigid_ski_on_snow`` (a rigid ski on linearized snow, see
+``mass_spring.py``), coupled by ``binding_force -> force`` and
+``position/velocity -> binding_displacement/velocity``.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+from fmpy import read_model_description
+
+from .master import CoSimResult, CoSimulation, Connection, Slave
+from .mass_spring import PRESETS
+from .skier import SkierComponent, load_demand
+
+SKI_INPUTS = ("binding_force_normal", "binding_force_lateral", "edging_torque", "edge_angle")
+SKI_OUTPUTS = ("binding_displacement", "binding_velocity", "turn_radius")
+STAND_IN = (("skier.binding_force", "ski.force"), ("ski.position", "skier.binding_displacement"),
+            ("ski.velocity", "skier.binding_velocity"))
+
+
+def turn_connections(ski_fmu: str | Path) -> tuple[list[Connection], str]:
+    """The connections for ``ski_fmu`` and which interface it offers ('ski contract' or 'stand-in')."""
+    md = read_model_description(str(ski_fmu))
+    causality = {v.name: v.causality for v in md.modelVariables}
+    outputs = [n for n in SKI_OUTPUTS if causality.get(n) == "output"]
+    if {"binding_displacement", "binding_velocity"} <= set(outputs):
+        conns = [Connection(f"skier.{n}", f"ski.{n}") for n in SKI_INPUTS if causality.get(n) == "input"]
+        if not conns:
+            raise ValueError(f"ski FMU {ski_fmu} has none of the binding-load inputs {', '.join(SKI_INPUTS)}")
+        conns += [Connection(f"ski.{n}", f"skier.{n}") for n in outputs]
+        return conns, "ski contract"
+    if causality.get("force") == "input" and causality.get("position") == "output" \
+            and causality.get("velocity") == "output":
+        return [Connection(s, t) for s, t in STAND_IN], "stand-in"
+    raise ValueError(f"ski FMU {ski_fmu} offers neither the ski contract (outputs "
+                     f"{', '.join(SKI_OUTPUTS[:2])}) nor the stand-in interface (input force, outputs "
+                     f"position, velocity)")
+
+
+@dataclass
+class TurnRun:
+    result: CoSimResult
+    connections: list[Connection]
+    interface: str
+    skier_parameters: dict
+    ski_parameters: dict
+
+
+def half_turn_time(speed: float, turn_radius: float) -> float:
+    """Time for beta to run from 0 to 180 deg: pi r / v (s)."""
+    return math.pi * turn_radius / speed
+
+
+def run_turn(skier_fmu, ski_fmu, stop_time: float | None = None, step: float = 1e-3,
+             extrapolation: str = "linear", iterations: int = 0, skier_parameters: dict | None = None,
+             ski_parameters: dict | None = None, speed: float = 10.0, turn_radius: float = 15.0,
+             progress=None) -> TurnRun:
+    """Couple skier and ski through one turn (default: beta from 0 to 180 deg)."""
+    if not (speed > 0 and turn_radius > 0):
+        raise ValueError(f"speed and turn radius must be > 0, got {speed!r} m/s and {turn_radius!r} m")
+    connections, interface = turn_connections(ski_fmu)
+    skier_p = dict(skier_parameters or {})
+    skier_p.update(speed=speed, turn_radius=turn_radius)
+    ski_p = dict(ski_parameters or {})
+    if interface == "stand-in":
+        ski_p.setdefault("preset", "rigid_ski_on_snow")
+        if ski_p["preset"] in PRESETS and PRESETS[ski_p["preset"]]:
+            # start at the static penetration under the initial load demand
+            defaults = {v.name: v.start for v in SkierComponent.variables}
+            p = {**defaults, **skier_p}
+            a_l, a_n = load_demand(speed, turn_radius, p["initial_track_angle"], p["slope_angle"], p["gravity"])
+            ski_p.setdefault("initial_position", p["mass"] * math.hypot(a_l, a_n)
+                             / PRESETS[ski_p["preset"]]["stiffness"])
+        # the skier's equilibrium start needs the binding's initial displacement
+        skier_p.setdefault("binding_displacement", ski_p.get("initial_position", 0.0))
+    stop = stop_time if stop_time is not None else half_turn_time(speed, turn_radius)
+    sim = CoSimulation([Slave("skier", skier_fmu, skier_p), Slave("ski", ski_fmu, ski_p)], connections)
+    result = sim.run(stop, step=step, extrapolation=extrapolation, iterations=iterations, progress=progress)
+    return TurnRun(result, connections, interface, skier_p, ski_p)
+
+
+def plot_turn(run: TurnRun, path: str | Path) -> Path:
+    """Track, binding load against the load demand (Eq. 4.3), angles, and the binding motion."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    r, t = run.result, run.result.time
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7))
+    ax = axes[0, 0]
+    ax.plot(r["skier.track_x"], r["skier.track_y"])
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.invert_yaxis()
+    ax.set_xlabel("X along the slope's horizontal [m]")
+    ax.set_ylabel("Y down the fall line [m]")
+    ax.set_title("track of the skier")
+    ax = axes[0, 1]
+    ax.plot(t, r["skier.binding_force"], label="binding force F (co-simulation)")
+    ax.plot(t, r["skier.load_demand"], "--", label="load demand R = m g_e (Eq. 4.3)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("force [N]")
+    ax.legend(fontsize=8)
+    ax.set_title("load on the binding")
+    ax = axes[1, 0]
+    for name, label in (("lean_angle", "lean"), ("equilibrium_lean_angle", "equilibrium lean"),
+                        ("edge_angle", "edge angle")):
+        ax.plot(t, np.degrees(r[f"skier.{name}"]), label=label)
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("angle [deg]")
+    ax.legend(fontsize=8)
+    ax.set_title("lean into the turn")
+    ax = axes[1, 1]
+    ax.plot(t, 1e3 * r["skier.binding_displacement"], label="binding displacement (from the ski)")
+    ax.plot(t, 1e3 * (r["skier.com_displacement"] - r["skier.binding_displacement"]), label="leg compression")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("[mm]")
+    ax.legend(fontsize=8)
+    ax.set_title(f"binding motion ({run.interface} ski)")
+    fig.suptitle(f"coupled skier-ski turn: H = {np.median(r.step_sizes):.3g} s, {r.extrapolation} extrapolation")
+    fig.tight_layout()
+    path = Path(path)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path

@@ -1,0 +1,145 @@
+"""``skisnow fmu build OUT_DIR`` writes the FMUs; ``skisnow cosim`` runs the coupled skier-ski turn.
+
+``skisnow cosim`` couples the skier FMU with a ski FMU (``--ski``; default:
+the stand-in ``SkisnowMassSpring`` with the preset ``rigid_ski_on_snow``),
+writes ``turn.png``, ``turn.csv`` and ``cosim-summary.json`` into the output
+folder, and with ``--study`` also the master's convergence study on the
+two-mass oscillator (``convergence.png``, ``convergence.txt``).
+"""
+from __future__ import annotations
+
+import json
+import math
+import sys
+import tempfile
+from pathlib import Path
+
+SUMMARY = "cosim-summary.json"
+
+
+def register(subparsers) -> None:
+    fmu = subparsers.add_parser("fmu", help="build skisnow's FMI co-simulation FMUs")
+    fmu_sub = fmu.add_subparsers(dest="fmu_command", metavar="COMMAND")
+    build = fmu_sub.add_parser("build", help="write the .fmu files into OUT_DIR")
+    build.add_argument("out_dir", metavar="OUT_DIR", help="folder for the .fmu files")
+    build.add_argument("--fmi", type=int, nargs="+", default=[2], choices=[2, 3],
+                       help="FMI version(s) to build (default: 2)")
+    build.add_argument("--only", nargs="+", metavar="NAME", help="build only these FMUs (see 'skisnow fmu list')")
+    build.add_argument("--overwrite", action="store_true", help="replace files that skisnow did not write")
+    build.add_argument("--no-bundle", action="store_true",
+                       help="do not bundle the skisnow packages (the importing Python must have skisnow)")
+    build.set_defaults(func=run_build)
+    listing = fmu_sub.add_parser("list", help="list the FMUs skisnow can build")
+    listing.set_defaults(func=run_list)
+    fmu.set_defaults(func=lambda args: (fmu.print_help(), 2)[1])
+
+    cosim = subparsers.add_parser("cosim", help="co-simulate the skier FMU with a ski FMU through a turn")
+    cosim.add_argument("--ski", metavar="FMU", help="ski FMU (default: the stand-in rigid ski on snow)")
+    cosim.add_argument("--skier", metavar="FMU", help="skier FMU (default: skisnow's SkisnowSkier)")
+    cosim.add_argument("--step", type=float, default=1e-3, help="communication step [s] (default 0.001)")
+    cosim.add_argument("--stop-time", type=float, help="end time [s] (default: half a turn, pi r / v)")
+    cosim.add_argument("--extrapolation", choices=["constant", "linear"], default="linear")
+    cosim.add_argument("--iterations", type=int, default=0, help="extra Gauss-Seidel sweeps per step")
+    cosim.add_argument("--speed", type=float, default=10.0, help="skier speed [m/s]")
+    cosim.add_argument("--turn-radius", type=float, default=15.0, help="turn radius [m]")
+    cosim.add_argument("--slope-deg", type=float, default=20.0, help="slope inclination [deg]")
+    cosim.add_argument("--mass", type=float, default=75.0, help="skier mass with equipment [kg]")
+    cosim.add_argument("--angulation-deg", type=float, default=0.0, help="edge angle minus lean [deg]")
+    cosim.add_argument("--study", action="store_true",
+                       help="also run the master's convergence study on the two-mass oscillator")
+    cosim.add_argument("--out", default="skisnow-output/cosim", help="output folder (default skisnow-output/cosim)")
+    cosim.add_argument("--overwrite", action="store_true", help="replace files that skisnow did not write")
+    cosim.set_defaults(func=run_cosim)
+
+
+def _progress(message: str) -> None:
+    print(message, file=sys.stderr, flush=True)
+
+
+def run_list(args) -> int:
+    from fmu_wrappers.catalog import CATALOG
+    for spec in CATALOG.values():
+        print(f"{spec.name:12s} {spec.identifier}.fmu  ({spec.component}; needs {', '.join(spec.runtime)})")
+    return 0
+
+
+def run_build(args) -> int:
+    from fmu_wrappers.build import build_all
+    paths = build_all(args.out_dir, names=args.only, fmi_versions=tuple(args.fmi), overwrite=args.overwrite,
+                      bundle=not args.no_bundle, progress=_progress)
+    for path in paths:
+        print(path)
+    return 0
+
+
+def _check_positive(name: str, value: float) -> None:
+    if not (value > 0 and math.isfinite(value)):
+        raise ValueError(f"--{name} must be a positive number, got {value!r}")
+
+
+def _prepare_out(out: Path, names: list[str], overwrite: bool) -> None:
+    """Refuse to overwrite files skisnow did not write (no summary of ours in the folder)."""
+    if out.exists() and not out.is_dir():
+        raise NotADirectoryError(f"output folder {out} is a file")
+    ours = (out / SUMMARY).is_file()
+    clash = [n for n in names if (out / n).exists()]
+    if clash and not ours and not overwrite:
+        raise FileExistsError(f"{out} already holds {', '.join(clash)} not written by 'skisnow cosim'; "
+                              f"choose another --out or pass --overwrite")
+    out.mkdir(parents=True, exist_ok=True)
+
+
+def run_cosim(args) -> int:
+    import numpy as np
+    from fmu_wrappers.build import build_fmu
+    from fmu_wrappers.turn import plot_turn, run_turn
+
+    for name in ("step", "speed", "turn_radius", "mass"):
+        _check_positive(name.replace("_", "-"), getattr(args, name))
+    if args.stop_time is not None:
+        _check_positive("stop-time", args.stop_time)
+    if args.iterations < 0:
+        raise ValueError(f"--iterations must be >= 0, got {args.iterations}")
+    if not -89.0 < args.slope_deg < 89.0:
+        raise ValueError(f"--slope-deg must lie between -89 and 89, got {args.slope_deg}")
+    for flag, path in (("--ski", args.ski), ("--skier", args.skier)):
+        if path and not Path(path).is_file():
+            raise FileNotFoundError(f"{flag}: no such FMU file: {path}")
+    out = Path(args.out)
+    names = ["turn.png", "turn.csv", SUMMARY] + (["convergence.png", "convergence.txt"] if args.study else [])
+    _prepare_out(out, names, args.overwrite)
+
+    with tempfile.TemporaryDirectory(prefix="skisnow_cosim_") as tmp:
+        skier = args.skier or str(build_fmu("skier", tmp))
+        ski = args.ski or str(build_fmu("mass_spring", tmp))
+        _progress(f"coupling {Path(skier).name} with {Path(ski).name}")
+        run = run_turn(skier, ski, stop_time=args.stop_time, step=args.step, extrapolation=args.extrapolation,
+                       iterations=args.iterations, speed=args.speed, turn_radius=args.turn_radius,
+                       skier_parameters=dict(mass=args.mass, slope_angle=math.radians(args.slope_deg),
+                                             angulation=math.radians(args.angulation_deg)),
+                       progress=_progress)
+        result = run.result
+        plot_turn(run, out / "turn.png")
+        names_out = list(result.values)
+        table = np.column_stack([result.time] + [result.values[n] for n in names_out])
+        np.savetxt(out / "turn.csv", table, delimiter=",", header=",".join(["time"] + names_out), comments="")
+        summary = {"skier_fmu": skier if args.skier else "SkisnowSkier (built)",
+                   "ski_fmu": ski if args.ski else "SkisnowMassSpring, preset rigid_ski_on_snow (built)",
+                   "interface": run.interface, "connections": [c.label for c in run.connections],
+                   "steps": int(result.time.size - 1), "stop_time": float(result.time[-1]),
+                   "extrapolation": result.extrapolation, "sweeps": int(result.sweeps.sum()),
+                   "rejected_steps": len(result.rejected), "coupling_defect": result.coupling_report(),
+                   "final": {k: float(v[-1]) for k, v in result.values.items()}}
+        if args.study:
+            from fmu_wrappers.convergence import convergence_study
+            study = convergence_study(str(build_fmu("mass_spring", Path(tmp) / "study")), progress=_progress)
+            study.plot(out / "convergence.png")
+            (out / "convergence.txt").write_text(
+                "Two-mass oscillator split across two FMUs, max error against the closed form [m]\n"
+                + study.table() + "\n")
+            summary["convergence_orders"] = {k: [float(x) for x in v] for k, v in study.orders().items()}
+        (out / SUMMARY).write_text(json.dumps(summary, indent=2))
+    print(result.summary())
+    print(f"wrote {out / 'turn.png'}, {out / 'turn.csv'}, {out / SUMMARY}"
+          + (f", {out / 'convergence.png'}, {out / 'convergence.txt'}" if args.study else ""))
+    return 0
