@@ -44,18 +44,21 @@ class StepFailed(RuntimeError):
     """Exudyn could not complete a communication step; the system is back at the start of the step."""
 
 
-def quiet_settings(spectral_radius: float = 1.0) -> exu.SimulationSettings:
-    """Simulation settings for stepping inside an FMU: no files, no console output, no step reduction.
+def quiet_settings(spectral_radius: float = 1.0, adaptive_step: bool = True) -> exu.SimulationSettings:
+    """Simulation settings for stepping inside an FMU: no files, no console output.
 
-    ``spectral_radius = 1`` gives the trapezoidal rule (exact restarts, see the
-    module docstring); use ``< 1`` for numerical damping of high frequencies.
+    ``spectral_radius = 1`` gives the trapezoidal rule; use ``< 1`` for
+    numerical damping of high frequencies.  With ``adaptive_step`` Exudyn may
+    shorten internal steps inside a communication step when Newton or a
+    contact (discontinuous) iteration fails; the communication step itself is
+    never changed, and a step that fails even so raises ``StepFailed``.
     """
     settings = exu.SimulationSettings()
     settings.solution.file.write = False
     settings.solution.sensors.active = False
     settings.timeIntegration.verboseMode = 0
     settings.timeIntegration.stepInformation = 0
-    settings.timeIntegration.adaptiveStep = False
+    settings.timeIntegration.adaptiveStep = adaptive_step
     settings.timeIntegration.generalizedAlpha.spectralRadius = spectral_radius
     settings.show.computationTime = False
     settings.show.statistics = False
@@ -120,7 +123,7 @@ class ExudynStepper:
         if not ok:
             self.set_state(start)
             raise StepFailed(f"Exudyn could not integrate from t = {start['time'][0]:.9g} s "
-                             f"to {start['time'][0] + dt:.9g} s with {ti.numberOfSteps} internal steps: "
+                             f"to {start['time'][0] + dt:.9g} s with {int(ti.numberOfSteps)} internal steps: "
                              f"{message.strip()}")
         self.time = self.time + dt
         self._accelerations = state["ode2_tt"]

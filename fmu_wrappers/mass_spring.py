@@ -16,8 +16,9 @@ it stands in for the flexible ski in ``skisnow cosim`` until the ski FMU exists:
 a rigid ski with binding and boot (4 kg) on snow whose force-penetration law of
 seed Sec. 6.5, ``F = c H L e^2 / (2 tan beta)`` with ``c = 1.21``,
 ``H = 0.1 N/mm^3`` (groomed snow), ``L = 1.2 m`` contact length and
-``beta = 45 deg``, is linearized at 1 kN: ``e = 3.7 mm``, ``k = dF/de = 5.4e5 N/m``;
-damping ratio 0.2.
+``beta = 45 deg``, is replaced by the spring through the origin that meets it at
+1 kN (secant stiffness): ``e = 3.7 mm``, ``k = F/e = 2.7e5 N/m`` (the tangent
+``dF/de`` there is twice that); damping ratio 0.2.
 """
 from __future__ import annotations
 
@@ -37,7 +38,7 @@ def _snow_stand_in() -> dict[str, float]:
     c, hardness, length, beta, load = 1.21, 0.1e9, 1.2, math.radians(45.0), 1000.0
     a = c * hardness * length / (2.0 * math.tan(beta))       # F = a e^2
     e = math.sqrt(load / a)
-    mass, stiffness = 4.0, 2.0 * a * e
+    mass, stiffness = 4.0, load / e            # secant: the static penetration at 1 kN is right
     return {"mass": mass, "stiffness": stiffness, "damping": 2.0 * 0.2 * math.sqrt(stiffness * mass)}
 
 

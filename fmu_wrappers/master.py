@@ -146,8 +146,7 @@ class _Instance:
             raise MasterError(f"{slave.fmu} is not a co-simulation FMU")
         self.version = int(self.md.fmiVersion.split(".")[0])
         self.variables = {v.name: v for v in self.md.modelVariables}
-        self.can_save = bool(getattr(self.md.coSimulation, "canGetAndSetFMUstate", False)
-                             or getattr(self.md.coSimulation, "canGetAndSetFMUState", False))
+        self.can_save = bool(self.md.coSimulation.canGetAndSetFMUstate)   # fmpy's name in FMI 2 and 3
         self.messages = messages
         kwargs = dict(guid=self.md.guid, unzipDirectory=unzip_dir,
                       modelIdentifier=self.md.coSimulation.modelIdentifier, instanceName=slave.name)

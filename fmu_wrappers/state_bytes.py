@@ -33,17 +33,20 @@ def state_to_bytes(state: dict) -> bytes:
 def state_from_bytes(data: bytes) -> dict:
     """Inverse of ``state_to_bytes``; raises ``ValueError`` on bytes it did not write."""
     try:
-        with np.load(io.BytesIO(bytes(data)), allow_pickle=False) as npz:
-            if "__format__" not in npz.files or str(npz["__format__"]) != FORMAT:
-                raise ValueError(f"these bytes are not a serialized skisnow FMU state ({FORMAT})")
-            state = {}
-            for key in npz.files:
-                if key == "__format__":
-                    continue
-                if key.startswith("json:"):
-                    state[key[5:]] = json.loads(str(npz[key]))
-                else:
-                    state[key] = np.array(npz[key])
-            return state
-    except (zipfile.BadZipFile, OSError, EOFError) as exc:
+        npz = np.load(io.BytesIO(bytes(data)), allow_pickle=False)
+    except (zipfile.BadZipFile, OSError, EOFError, ValueError) as exc:
         raise ValueError(f"these bytes are not a serialized skisnow FMU state: {exc}") from None
+    if not isinstance(npz, np.lib.npyio.NpzFile):
+        raise ValueError("these bytes are not a serialized skisnow FMU state (a bare array)")
+    with npz:
+        if "__format__" not in npz.files or str(npz["__format__"]) != FORMAT:
+            raise ValueError(f"these bytes are not a serialized skisnow FMU state ({FORMAT})")
+        state = {}
+        for key in npz.files:
+            if key == "__format__":
+                continue
+            if key.startswith("json:"):
+                state[key[5:]] = json.loads(str(npz[key]))
+            else:
+                state[key] = np.array(npz[key])
+        return state

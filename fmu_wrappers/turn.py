@@ -83,8 +83,9 @@ def run_turn(skier_fmu, ski_fmu, stop_time: float | None = None, step: float = 1
             defaults = {v.name: v.start for v in SkierComponent.variables}
             p = {**defaults, **skier_p}
             a_l, a_n = load_demand(speed, turn_radius, p["initial_track_angle"], p["slope_angle"], p["gravity"])
-            ski_p.setdefault("initial_position", p["mass"] * math.hypot(a_l, a_n)
-                             / PRESETS[ski_p["preset"]]["stiffness"])
+            static = p["mass"] * math.hypot(a_l, a_n) / PRESETS[ski_p["preset"]]["stiffness"]
+            # an upright skier with an unloaded leg starts on an unloaded ski
+            ski_p.setdefault("initial_position", static if p["start_in_equilibrium"] else 0.0)
         # the skier's equilibrium start needs the binding's initial displacement
         skier_p.setdefault("binding_displacement", ski_p.get("initial_position", 0.0))
     stop = stop_time if stop_time is not None else half_turn_time(speed, turn_radius)

@@ -1,0 +1,105 @@
+"""fmu_wrappers/build.py: real FMUs that fmpy validates, with units, unique scripts, bundled packages."""
+import json
+import os
+import subprocess
+import sys
+import zipfile
+
+import pytest
+from fmpy import read_model_description
+from fmpy.validation import validate_fmu
+
+from fmu_wrappers.build import build_fmu, entry_script, is_skisnow_fmu, project_root
+from fmu_wrappers.catalog import CATALOG, spec
+
+
+def all_fmus(fmus, fmus3):
+    return [(name, 2, fmus[name]) for name in CATALOG] + [(name, 3, fmus3[name]) for name in CATALOG]
+
+
+def test_every_fmu_passes_fmpy_validation(fmus, fmus3):
+    for name, version, path in all_fmus(fmus, fmus3):
+        assert validate_fmu(str(path)) == [], f"{path.name}"
+        md = read_model_description(str(path))
+        assert md.fmiVersion == f"{version}.0"
+        cs = md.coSimulation
+        assert cs.canHandleVariableCommunicationStepSize       # fmpy names both versions' flags alike
+        assert cs.canGetAndSetFMUstate and cs.canSerializeFMUstate
+
+
+def test_units_variability_and_start_values_in_the_model_description(fmus, fmus3):
+    for name, version, path in all_fmus(fmus, fmus3):
+        md = read_model_description(str(path))
+        component = spec(name).component_class()
+        by_name = {v.name: v for v in md.modelVariables}
+        defined = {u.name: u for u in md.unitDefinitions}
+        for var in component.variables:
+            mv = by_name[var.name]
+            assert mv.causality == var.causality and mv.variability == var.variability
+            if var.kind == "real" and var.unit != "1":
+                assert mv.unit == var.unit and var.unit in defined, f"{path.name}: {var.name}"
+            if var.causality == "output":
+                assert mv.initial == "exact" and mv.start is not None
+        if "rad" in defined:
+            assert [d.name for d in defined["rad"].displayUnits] == ["deg"]
+        assert defined["N"].baseUnit.kg == 1 and defined["N"].baseUnit.m == 1 and defined["N"].baseUnit.s == -2
+
+
+def test_entry_scripts_have_unique_file_names(fmus, fmus3):
+    scripts = []
+    for _, _, path in all_fmus(fmus, fmus3):
+        with zipfile.ZipFile(path) as z:
+            module = z.read("resources/slavemodule.txt").decode().strip()
+            assert f"resources/{module}.py" in z.namelist()
+            assert f"resources/fmu_wrappers/{'fmi2_adapter' if 'Fmi3' not in path.name else 'fmi3_adapter'}.py" \
+                in z.namelist()
+            info = json.loads(z.read("resources/skisnow_fmu.json"))
+            assert info["script"] == module + ".py"
+        scripts.append(module)
+    assert len(set(scripts)) == len(scripts)
+    assert "class SkisnowMassSpringFmi3(Fmi3Adapter, Fmi3Slave):" in entry_script(spec("mass_spring"), 3)
+
+
+def test_never_overwrites_a_foreign_file(tmp_path):
+    foreign = tmp_path / "SkisnowSkier.fmu"
+    foreign.write_text("not an FMU of ours")
+    with pytest.raises(FileExistsError, match="not an FMU built by skisnow"):
+        build_fmu("skier", tmp_path)
+    assert foreign.read_text() == "not an FMU of ours"
+    path = build_fmu("skier", tmp_path, overwrite=True)
+    assert is_skisnow_fmu(path)
+    assert build_fmu("skier", tmp_path) == path          # our own file is replaced without asking
+    with pytest.raises(ValueError, match="unknown FMU 'ski'; known: mass_spring, skier"):
+        build_fmu("ski", tmp_path)
+    with pytest.raises(ValueError, match="FMI version"):
+        build_fmu("skier", tmp_path, fmi_version=1)
+
+
+ISOLATED = r"""
+import sys, fmpy
+r = fmpy.simulate_fmu(sys.argv[1], stop_time=0.05, output_interval=0.01, start_values={"force": 2.0}, debug_logging=True)
+import fmu_wrappers
+print(r["position"][-1], fmu_wrappers.__file__)
+"""
+
+
+def test_the_fmu_runs_with_its_bundled_packages_only(fmus, tmp_path):
+    # -I: no PYTHONPATH, no current directory: skisnow is importable only from the FMU's resources
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    out = subprocess.run([sys.executable, "-I", "-c", ISOLATED, str(fmus["mass_spring"])], cwd=tmp_path,
+                         capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode == 0, out.stderr
+    position, origin = out.stdout.split()
+    assert float(position) > 0
+    assert os.sep + "resources" + os.sep in origin and not origin.startswith(str(project_root()))
+
+
+def test_an_unbundled_fmu_needs_skisnow_installed(tmp_path):
+    path = build_fmu("mass_spring", tmp_path, bundle=False)
+    with zipfile.ZipFile(path) as z:
+        assert not any(n.startswith("resources/fmu_wrappers/") for n in z.namelist())
+    env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
+    out = subprocess.run([sys.executable, "-I", "-c", ISOLATED, str(path)], cwd=tmp_path,
+                         capture_output=True, text=True, env=env, timeout=120)
+    assert out.returncode != 0
+    assert "No module named 'fmu_wrappers'" in out.stdout + out.stderr

@@ -1,0 +1,48 @@
+"""fmu_wrappers/turn.py: the coupled skier + stand-in ski (two FMUs through the master)."""
+import math
+
+import numpy as np
+import pytest
+
+from fmu_wrappers.mass_spring import PRESETS
+from fmu_wrappers.turn import run_turn, turn_connections
+
+STOP = 0.2
+TRANSIENT = dict(start_in_equilibrium=False, slope_angle=math.radians(20.0), max_internal_step=1.25e-4)
+
+
+def test_flat_steady_turn_stays_in_the_closed_form_equilibrium(fmus):
+    m, v, r = 80.0, 11.0, 18.0
+    run = run_turn(fmus["skier"], fmus["mass_spring"], stop_time=0.3, step=1e-3, speed=v, turn_radius=r,
+                   skier_parameters=dict(mass=m))
+    res = run.result
+    R = m * math.hypot(v ** 2 / r, 9.81)                  # seed Eq. 4.3 on the flat (alpha = 0)
+    k_snow = PRESETS["rigid_ski_on_snow"]["stiffness"]
+    assert run.interface == "stand-in"
+    assert np.max(np.abs(res["skier.binding_force"] - R)) < 1e-9 * R
+    assert np.max(np.abs(res["ski.position"] - R / k_snow)) < 1e-9 * R / k_snow
+    assert np.max(np.abs(res["skier.lean_angle"] - math.atan2(v ** 2 / r, 9.81))) < 1e-12
+
+
+def test_the_coupled_run_converges_at_first_order(fmus):
+    def force(step, extrapolation, iterations=0):
+        res = run_turn(fmus["skier"], fmus["mass_spring"], stop_time=STOP, step=step,
+                       extrapolation=extrapolation, iterations=iterations, skier_parameters=TRANSIENT,
+                       ski_parameters=dict(max_internal_step=1.25e-4)).result
+        return np.interp(np.linspace(0.0, STOP, 41), res.time, res["skier.binding_force"])
+
+    reference = force(1.25e-4, "linear", iterations=2)
+    steps = np.array([1e-3, 5e-4, 2.5e-4])
+    errors = np.array([np.max(np.abs(force(h, "constant") - reference)) for h in steps])
+    orders = np.log2(errors[:-1] / errors[1:])
+    assert np.all(np.abs(orders - 1.0) < 0.15), (errors, orders)
+    assert errors[-1] < 1e-3 * np.max(np.abs(reference))
+
+
+def test_connections_need_a_ski_interface(fmus):
+    with pytest.raises(ValueError, match="offers neither the ski contract"):
+        turn_connections(fmus["skier"])
+    conns, kind = turn_connections(fmus["mass_spring"])
+    assert kind == "stand-in" and [c.label for c in conns][0] == "skier.binding_force -> ski.force"
+    with pytest.raises(ValueError, match="speed and turn radius must be > 0"):
+        run_turn(fmus["skier"], fmus["mass_spring"], speed=0.0)
