@@ -105,29 +105,40 @@ class ExudynStepper:
         """Integrate from ``self.time`` to ``self.time + dt`` (inputs already applied to ``mbs``)."""
         if not (dt > 0 and math.isfinite(dt)):
             raise StepFailed(f"the communication step must be a positive finite time, got {dt!r} s")
-        start = self.get_state()
         ti = self.settings.timeIntegration
         ti.startTime = self.time
         ti.endTime = self.time + dt
         ti.numberOfSteps = self.internal_steps(dt)
         sd = self.mbs.systemData
-        self.solver.InitializeSolverInitialConditions(self.mbs, self.settings)
+        cur = exu.ConfigurationType.Current
+        self.solver.InitializeSolverInitialConditions(self.mbs, self.settings)   # initial -> current
         if self.keep_accelerations:
-            sd.SetODE2Coordinates_tt(self._accelerations, exu.ConfigurationType.Current)
+            sd.SetODE2Coordinates_tt(self._accelerations, cur)
         ok = self.solver.SolveSteps(self.mbs, self.settings)
         message = "" if ok else self.solver.GetErrorString() or "the solver did not converge"
         if ok:
-            state = self._current_arrays()
-            if not all(np.all(np.isfinite(a)) for a in state.values()):
+            state = sd.GetSystemState(cur)
+            accelerations = np.array(sd.GetODE2Coordinates_tt(cur))
+            if not (all(np.all(np.isfinite(a)) for a in state) and np.all(np.isfinite(accelerations))):
                 ok, message = False, "the solution is not finite (NaN or infinity)"
         if not ok:
-            self.set_state(start)
-            raise StepFailed(f"Exudyn could not integrate from t = {start['time'][0]:.9g} s "
-                             f"to {start['time'][0] + dt:.9g} s with {int(ti.numberOfSteps)} internal steps: "
+            self._back_to_start()
+            raise StepFailed(f"Exudyn could not integrate from t = {self.time:.9g} s "
+                             f"to {self.time + dt:.9g} s with {int(ti.numberOfSteps)} internal steps: "
                              f"{message.strip()}")
         self.time = self.time + dt
-        self._accelerations = state["ode2_tt"]
-        self._store_as_initial()
+        self._accelerations = accelerations
+        sd.SetSystemState(state, exu.ConfigurationType.Initial)       # the next restart point
+        if self.keep_accelerations:
+            sd.SetODE2Coordinates_tt(accelerations, exu.ConfigurationType.Initial)
+
+    def _back_to_start(self) -> None:
+        """After a failed step: the current configuration := the restart point (initial configuration)."""
+        sd = self.mbs.systemData
+        cur = exu.ConfigurationType.Current
+        sd.SetSystemState(sd.GetSystemState(exu.ConfigurationType.Initial), cur)
+        sd.SetODE2Coordinates_tt(self._accelerations, cur)
+        sd.SetTime(self.time, cur)
 
     @property
     def accelerations(self) -> np.ndarray:
