@@ -29,6 +29,24 @@ from .component import Component, ComponentError, Variable
 from .state_bytes import state_from_bytes, state_to_bytes
 
 
+def guard_value_access(cls, base, getters: dict, setters: tuple) -> None:
+    """Give ``cls`` get/set methods that call ``base``'s but log instead of raising.
+
+    ``getters`` maps a method name to the value returned per reference on failure
+    (the binaries read exactly one value per reference, so a list must come back).
+    """
+    for name, fallback in getters.items():
+        def get(self, vrs, _base=getattr(base, name), _fallback=fallback):
+            return self._safe_get(_base, vrs, _fallback)
+        get.__name__ = name
+        setattr(cls, name, get)
+    for name in setters:
+        def set_(self, vrs, values, _base=getattr(base, name)):
+            self._safe_set(_base, vrs, values)
+        set_.__name__ = name
+        setattr(cls, name, set_)
+
+
 class ComponentAdapter:
     """Mixin for a pythonfmu slave class: set ``component_class`` in the subclass."""
 
@@ -63,14 +81,14 @@ class ComponentAdapter:
 
     def _safe_get(self, get, vrs, fallback):
         try:
-            return get(vrs)
+            return get(self, vrs)
         except Exception as exc:
             self._log_error(f"get failed for value references {list(vrs)}: {type(exc).__name__}: {exc}")
             return [fallback] * len(vrs)
 
     def _safe_set(self, set_, vrs, values):
         try:
-            set_(vrs, values)
+            set_(self, vrs, values)
         except Exception as exc:
             self._log_error(f"set failed for value references {list(vrs)}: {type(exc).__name__}: {exc}")
 

@@ -89,8 +89,8 @@ class ConvergenceStudy:
         for k, e in self.errors.items():
             line, = ax.loglog(self.steps, e, "o-", label=f"Gauss-Seidel, {k} extrapolation")
             if k in theory:
-                ax.loglog(self.steps, e[0] * (self.steps / self.steps[0]) ** theory[k], ":",
-                          color=line.get_color(), lw=1.0, label=f"order {theory[k]}")
+                ax.loglog(self.steps, 0.5 * e[0] * (self.steps / self.steps[0]) ** theory[k], "--",
+                          color=line.get_color(), lw=0.8, alpha=0.6, label=f"slope of order {theory[k]}")
         ax.set_xlabel("communication step H [s]")
         ax.set_ylabel("max |x - x_closed form| [m]")
         ax.set_title("two-mass oscillator split across two FMUs")

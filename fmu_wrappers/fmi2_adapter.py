@@ -14,7 +14,7 @@ from pythonfmu import Boolean, Fmi2Causality, Fmi2Initial, Fmi2Slave, Fmi2Variab
 from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Status
 
-from .adapter import ComponentAdapter
+from .adapter import ComponentAdapter, guard_value_access
 from .units import DIMENSIONLESS, insert_unit_definitions
 
 _TYPES = {"real": Real, "integer": Integer, "boolean": Boolean, "string": String}
@@ -46,31 +46,6 @@ class Fmi2Adapter(ComponentAdapter, Fmi2Slave):
     def _log_info(self, message: str) -> None:
         self.log(message, Fmi2Status.ok)
 
-    # -- guarded value access -----------------------------------------------------------
-    def get_real(self, vrs):
-        return self._safe_get(super().get_real, vrs, float("nan"))
-
-    def get_integer(self, vrs):
-        return self._safe_get(super().get_integer, vrs, 0)
-
-    def get_boolean(self, vrs):
-        return self._safe_get(super().get_boolean, vrs, False)
-
-    def get_string(self, vrs):
-        return self._safe_get(super().get_string, vrs, "")
-
-    def set_real(self, vrs, values):
-        self._safe_set(super().set_real, vrs, values)
-
-    def set_integer(self, vrs, values):
-        self._safe_set(super().set_integer, vrs, values)
-
-    def set_boolean(self, vrs, values):
-        self._safe_set(super().set_boolean, vrs, values)
-
-    def set_string(self, vrs, values):
-        self._safe_set(super().set_string, vrs, values)
-
     # -- model description with units ---------------------------------------------------
     def to_xml(self, model_options=None):
         root = super().to_xml(model_options or {})
@@ -82,3 +57,10 @@ class Fmi2Adapter(ComponentAdapter, Fmi2Slave):
                 real.set("unit", unit)
         insert_unit_definitions(root, [v.unit for v in self.component.variables if v.kind == "real"])
         return root
+
+
+# every get/set logs instead of raising (see adapter.py)
+guard_value_access(Fmi2Adapter, Fmi2Slave,
+                   getters={"get_real": float("nan"), "get_integer": 0,
+                            "get_boolean": False, "get_string": ""},
+                   setters=("set_real", "set_integer", "set_boolean", "set_string"))

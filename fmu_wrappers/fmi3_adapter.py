@@ -13,7 +13,7 @@ from pythonfmu3 import Boolean, Fmi3Causality, Fmi3Initial, Fmi3Slave, Fmi3Varia
 from pythonfmu3.default_experiment import DefaultExperiment
 from pythonfmu3.enums import Fmi3Status
 
-from .adapter import ComponentAdapter
+from .adapter import ComponentAdapter, guard_value_access
 from .units import DIMENSIONLESS, insert_unit_definitions
 
 _TYPES = {"real": Float64, "integer": Int32, "boolean": Boolean, "string": String}
@@ -50,33 +50,15 @@ class Fmi3Adapter(ComponentAdapter, Fmi3Slave):
     def _log_info(self, message: str) -> None:
         self.log(message, Fmi3Status.ok)
 
-    # -- guarded value access -----------------------------------------------------------
-    def get_float64(self, vrs):
-        return self._safe_get(super().get_float64, vrs, float("nan"))
-
-    def get_int32(self, vrs):
-        return self._safe_get(super().get_int32, vrs, 0)
-
-    def get_boolean(self, vrs):
-        return self._safe_get(super().get_boolean, vrs, False)
-
-    def get_string(self, vrs):
-        return self._safe_get(super().get_string, vrs, "")
-
-    def set_float64(self, vrs, values):
-        self._safe_set(super().set_float64, vrs, values)
-
-    def set_int32(self, vrs, values):
-        self._safe_set(super().set_int32, vrs, values)
-
-    def set_boolean(self, vrs, values):
-        self._safe_set(super().set_boolean, vrs, values)
-
-    def set_string(self, vrs, values):
-        self._safe_set(super().set_string, vrs, values)
-
     # -- model description with units ---------------------------------------------------
     def to_xml(self, model_options=None):
         root = super().to_xml(model_options or {})
         insert_unit_definitions(root, ["s"] + [v.unit for v in self.component.variables if v.kind == "real"])
         return root
+
+
+# every get/set logs instead of raising (see adapter.py)
+guard_value_access(Fmi3Adapter, Fmi3Slave,
+                   getters={"get_float64": float("nan"), "get_int32": 0,
+                            "get_boolean": False, "get_string": ""},
+                   setters=("set_float64", "set_int32", "set_boolean", "set_string"))

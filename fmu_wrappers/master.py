@@ -32,7 +32,8 @@ Algorithm (one macro step from ``t_n`` to ``t_{n+1} = t_n + H``):
    the result reports it per step and as maximum and RMS.
 
 A slave that discards a step (the FMU cannot take it) makes the master restore
-all states to ``t_n`` and retry with half the step, down to ``min_step``.
+all states to ``t_n`` and retry with half the step, down to ``min_step``; the
+run goes on with the shorter step.
 With ``step_control`` the communication step adapts to keep the largest
 relative coupling defect below a tolerance (rejected steps are rolled back).
 Errors end in ``MasterError`` carrying the FMU's log messages.
@@ -345,7 +346,6 @@ class CoSimulation:
                          if v.causality in ("output", "input") and v.type in ("Real", "Float64")]
                   for name, i in inst.items()}
         record_refs = {name: i.real_refs(record[name]) for name, i in inst.items()}
-        position = {name: k for k, name in enumerate(self.order)}
 
         for name, i in inst.items():
             for pname, value in self.slaves[name].parameters.items():
@@ -391,7 +391,7 @@ class CoSimulation:
                 h_try = t_end - t         # land on the stop time
             saved = {n: i.save() for n, i in inst.items()} if need_states else None
             try:
-                outcome = self._macro_step(inst, conns, gains, src_ref, dst_ref, position, t, h_try, y_now,
+                outcome = self._macro_step(inst, conns, gains, src_ref, dst_ref, t, h_try, y_now,
                                            y_prev, t_prev, extrapolation, iterations, tolerance, saved)
                 if outcome is None:       # a slave discarded the step
                     reason = "; ".join(f"{n}: {inst[n].last_errors(1)}" for n in self.order)
@@ -450,7 +450,7 @@ class CoSimulation:
         for n, state in saved.items():
             inst[n].restore(state)
 
-    def _macro_step(self, inst, conns, gains, src_ref, dst_ref, position, t, h, y_now, y_prev, t_prev,
+    def _macro_step(self, inst, conns, gains, src_ref, dst_ref, t, h, y_now, y_prev, t_prev,
                     extrapolation, iterations, tolerance, saved):
         """One macro step with up to ``1 + iterations`` sweeps; None if a slave discarded it."""
         n = len(conns)

@@ -158,6 +158,9 @@ def test_bad_input_gives_an_error_status_and_a_message(fmus, fmus3, version):
         assert any("'stiffness' of MassSpring is fixed" in m for m in d.errors())
         assert not d.step(5 * H, H)                               # wrong time
         assert any("but MassSpring is at" in m for m in d.errors())
+        bad = [9999]                                              # no such value reference
+        got = d.fmu.getReal(bad) if version == 2 else d.fmu.getFloat64(bad)
+        assert np.isnan(got[0]) and any("get failed for value references [9999]" in m for m in d.errors())
         d.set(force=1.0)
         assert d.step(3 * H, H)                                   # recovers once the input is valid
     finally:
