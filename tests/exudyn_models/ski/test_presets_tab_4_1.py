@@ -32,7 +32,7 @@ def test_generic_stiffness_is_declared(letter):
 
 def test_keys_do_not_clash_with_tab_5_1():
     assert {"A", "B", "4.1-V", "4.1-B", "4.1-A", "4.1-H"} <= set(PRESETS)
-    assert preset("B").sidecut_depth == pytest.approx(0.015, abs=1e-4)            # Tab. 5.1's B
+    assert preset("B").sidecut_radius == pytest.approx(20.9, abs=0.01)            # Tab. 5.1's B
     assert preset("4.1-b").sidecut_depth == pytest.approx(0.02075, abs=1e-4)      # Tab. 4.1's B
     with pytest.raises(ValueError, match="unknown ski preset"):
         preset("4.1-X")
