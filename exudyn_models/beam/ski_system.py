@@ -35,7 +35,7 @@ class SkiSystem:
     """
 
     def __init__(self, ski: Ski, snow: SnowLaw, *, elements: int = 32, gauss: int = 4,
-                 planar: bool = False, width_points: int = 3, strips: int = 24,
+                 planar: bool = False, width_points: int | None = None, strips: int = 24,
                  dead_load: bool = True, g: float = G, boot_half_length: float = BOOT_HALF_LENGTH):
         self.ski, self.snow = ski, snow
         self.element = Cable2D if planar else Beam3D
@@ -170,9 +170,9 @@ class SkiSystem:
         s.staticSolver.adaptiveStep = False
         s.staticSolver.verboseMode = 0
         s.staticSolver.computeLoadsJacobian = 0
-        s.solutionSettings.writeSolutionToFile = False
-        s.solutionSettings.writeInitialValues = False
-        s.displayStatistics = False
+        s.solution.file.write = False
+        s.solution.file.writeInitialValues = False
+        s.show.statistics = False
         return s
 
     def coordinates(self) -> np.ndarray:

@@ -48,10 +48,10 @@ class SurfaceState:
 class SnowFoundation:
     """Snow law ``law`` under ``ski``, integrated at the points of ``maps``."""
 
-    def __init__(self, ski: Ski, law: SnowLaw, maps: PointMaps, *, width_points: int = 3,
+    def __init__(self, ski: Ski, law: SnowLaw, maps: PointMaps, *, width_points: int | None = None,
                  strips: int = 24):
         self.ski, self.law, self.maps = ski, law, maps
-        self.width_points, self.strips = int(width_points), int(strips)
+        self.width_points, self.strips = width_points, int(strips)
         self.w = ski.interpolate("half_width", maps.x)
         self.c = ski.interpolate("camber", maps.x)
         self.state = law.initial_state((len(maps), self.strips)) if law.has_memory else None

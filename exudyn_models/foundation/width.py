@@ -54,21 +54,36 @@ def contact_segment(e0: np.ndarray, t: np.ndarray, w: np.ndarray, two_sided: boo
     return ya, yb
 
 
-def contact_segment_integral(law: SnowLaw, e0, t, w, n_points: int = 3) -> WidthIntegral:
-    """F, M and derivatives for a memoryless law, Gauss-Legendre on the contact segment."""
+def contact_segment_integral(law: SnowLaw, e0, t, w, n_points: int | None = None) -> WidthIntegral:
+    """F, M and derivatives for a memoryless law, Gauss-Legendre on the contact segment.
+
+    The segment is split where the law has a kink (``law.breakpoints()``), so the
+    quadrature is exact for piecewise-polynomial laws of low degree; ``n_points``
+    (default ``law.quadrature_points``) per piece.
+    """
     e0, t, w = (np.asarray(a, dtype=float) for a in (e0, t, w))
     ya, yb = contact_segment(e0, t, w, law.two_sided)
+    n_points = n_points or law.quadrature_points
     xi, wq = np.polynomial.legendre.leggauss(n_points)
-    half = 0.5 * (yb - ya)
-    y = 0.5 * (yb + ya)[..., None] + half[..., None] * xi            # (..., n)
-    p, dp = law.pressure(e0[..., None] - t[..., None] * y)
+    cuts = [ya]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        for eb in sorted(law.breakpoints()):
+            yk = np.where(t != 0, (e0 - eb) / t, np.nan)
+            cuts.append(np.where(np.isfinite(yk), np.clip(yk, ya, yb), ya))
+    cuts.append(yb)
+    cuts = np.sort(np.stack(cuts, axis=-1), axis=-1)          # (..., pieces + 1)
+    lo, hi = cuts[..., :-1], cuts[..., 1:]
+    half = 0.5 * (hi - lo)
+    y = (0.5 * (hi + lo))[..., None] + half[..., None] * xi    # (..., pieces, n)
+    p, dp = law.pressure(e0[..., None, None] - t[..., None, None] * y)
     wy = half[..., None] * wq
-    F = np.sum(wy * p, axis=-1)
-    M = np.sum(wy * p * y, axis=-1)
-    F_e0 = np.sum(wy * dp, axis=-1)
-    F_t = -np.sum(wy * dp * y, axis=-1)
+    axes = (-2, -1)
+    F = np.sum(wy * p, axis=axes)
+    M = np.sum(wy * p * y, axis=axes)
+    F_e0 = np.sum(wy * dp, axis=axes)
+    F_t = -np.sum(wy * dp * y, axis=axes)
     M_e0 = -F_t
-    M_t = -np.sum(wy * dp * y * y, axis=-1)
+    M_t = -np.sum(wy * dp * y * y, axis=axes)
     p0 = law.contact_pressure()
     if p0 and not law.two_sided:
         # Leibniz terms of a moving contact edge y* = e0/t where the pressure jumps to p0

@@ -38,6 +38,9 @@ class SnowLaw:
     two_sided: bool = False
     #: A short name for reports.
     name: str = "snow"
+    #: Gauss-Legendre points per smooth piece of the contact segment.  Two are exact
+    #: for laws linear in e; smooth nonlinear laws want more.
+    quadrature_points: int = 8
 
     def pressure(self, e: np.ndarray, state: Any = None) -> tuple[np.ndarray, np.ndarray]:
         """Return (p, dp/de) at penetrations ``e`` (same shape)."""
@@ -61,6 +64,10 @@ class SnowLaw:
         respect to the moving contact edge.
         """
         return 0.0
+
+    def breakpoints(self) -> tuple[float, ...]:
+        """Penetrations e > 0 [m] where p(e) has a kink; the width integral is split there."""
+        return ()
 
     def parameters(self) -> dict[str, float]:
         """The law's constants (SI) for reports and files."""

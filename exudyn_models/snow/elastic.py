@@ -20,6 +20,7 @@ class ElasticSnow(SnowLaw):
     """
 
     name = "elastic"
+    quadrature_points = 2
 
     def __init__(self, k: float = 6.25e6, *, two_sided: bool = False):
         self.k = check_positive("k", k, "ElasticSnow")

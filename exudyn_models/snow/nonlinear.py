@@ -24,6 +24,7 @@ class NonlinearSnow(SnowLaw):
     """
 
     name = "nonlinear"
+    quadrature_points = 2
 
     def __init__(self, a: float, b: float, *, ramp: float = 1e-4):
         self.a = float(a)
@@ -53,6 +54,9 @@ class NonlinearSnow(SnowLaw):
         p = np.where(inside, self.a * s + self.b * e, 0.0)
         dp = np.where(inside, self.a * ds + self.b, 0.0)
         return p, dp
+
+    def breakpoints(self):
+        return (self.ramp,) if self.ramp > 0 else ()
 
     def contact_pressure(self, state=None):
         return 0.0 if self.ramp > 0 else self.a

@@ -188,3 +188,41 @@ def solve_static(system: SkiSystem, load: BootLoad, edge_angle: float = 0.0, *,
         raise ConvergenceError(f"the snow carries {carried_z:.3f} N normal to its surface but "
                                f"{applied_z:.3f} N are applied: not in equilibrium")
     return sol
+
+
+def solve_for_edging_torque(system: SkiSystem, load: BootLoad, Mx: float, *,
+                            bracket: tuple[float, float] = (1e-3, 1.45), xtol: float = 1e-7) -> StaticSolution:
+    """The static state under an applied edging torque Mx [N m] (abstract 6.3).
+
+    An applied torque has no stable static path from the flat ski, so the edge
+    angle at the binding is found instead such that its reaction equals Mx
+    (Brent's method on phi0).  Raises ValueError when no edge angle in
+    ``bracket`` [rad] gives Mx: a torque above about Fz times half the width
+    rolls the ski over its edge.
+    """
+    from scipy.optimize import brentq
+
+    cache: dict[float, StaticSolution] = {}
+    last = {"q": None}
+
+    def gap(phi):
+        try:
+            sol = solve_static(system, load, phi, initial=last["q"])
+        except ConvergenceError:
+            sol = solve_static(system, load, phi)
+        last["q"] = sol.q
+        cache[phi] = sol
+        return sol.Mx - Mx
+
+    lo, hi = bracket
+    g_lo = gap(lo)
+    try:
+        g_hi = gap(hi)
+    except ConvergenceError as exc:
+        raise ValueError(f"edging torque {Mx} N m: the ski cannot be held at {np.degrees(hi):.1f} deg ({exc})") from None
+    if g_lo * g_hi > 0:
+        raise ValueError(f"no edge angle between {np.degrees(lo):.1f} and {np.degrees(hi):.1f} deg gives an edging "
+                         f"torque of {Mx} N m with Fz = {load.Fz} N (reactions {g_lo + Mx:.2f} to {g_hi + Mx:.2f} N m): "
+                         "the ski would roll over its edge")
+    phi = brentq(gap, lo, hi, xtol=xtol)
+    return cache[phi] if phi in cache else solve_static(system, load, phi)

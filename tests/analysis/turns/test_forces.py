@@ -26,7 +26,7 @@ import numpy as np
 import pytest
 
 from analysis.turns import (lateral_to_normal_ratio, normal_force, sideslips, turn_forces)
-from seed_tables import cell_id, seed_table
+from analysis.seed_tables import cell_id, seed_table
 
 M, ALPHA = 80.0, math.radians(20.0)
 ROWS = {cell_id(row): row for row in seed_table("5.2")}

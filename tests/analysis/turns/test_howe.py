@@ -13,7 +13,7 @@ import pytest
 from analysis.turns import (depth_difference, edge_offset, penetration_from_turn_radius,
                             sidecut_depth, ski_radius, turn_radius_hard, turn_radius_soft,
                             turn_radius_soft_snow_depth)
-from seed_tables import cell_id, seed_table
+from analysis.seed_tables import cell_id, seed_table
 
 TAB_4_1 = {row["ski"]: row for row in seed_table("4.1")}
 TAB_4_2 = {row["ski"]: row for row in seed_table("4.2")}

@@ -41,7 +41,7 @@ from scipy.optimize import brentq, least_squares
 
 from analysis.turns import (G_SEED, NoCarvedTurnError, carving_speed_range, solve_skiing_equation,
                             solve_skiing_equation_angulation, turn_forces, sideslips)
-from seed_tables import cell_id, seed_table
+from analysis.seed_tables import cell_id, seed_table
 
 ALPHA = math.radians(20.0)
 TAB_5_1 = {row["ski"]: row["R_m"] for row in seed_table("5.1")}

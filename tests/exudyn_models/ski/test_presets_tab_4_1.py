@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from exudyn_models.ski import PRESETS, preset
-from seed_tables import seed_table
+from analysis.seed_tables import seed_table
 
 ROWS = {row["ski"]: row for row in seed_table("4.1")}
 

@@ -1,11 +1,11 @@
-"""Read the seed tables transcribed under tests/data/seed_tables/ (see its README)."""
+"""The seed's tables as transcribed (see README.md here): reference data for tests and `skisnow tables`."""
 from __future__ import annotations
 
 from pathlib import Path
 
 from analysis.cases import read_table
 
-FOLDER = Path(__file__).parent / "data" / "seed_tables"
+FOLDER = Path(__file__).parent
 
 _COLUMNS = {
     "4.1": ("tab_4_1.csv", ["ski", "S_mm", "M_mm", "H_mm", "K_m", "L_m", "T_mm", "r_S_m"]),
