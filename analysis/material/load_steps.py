@@ -28,8 +28,7 @@ class LoadDifference:
 
 
 def load_difference(x: np.ndarray, load: np.ndarray, value: np.ndarray, *,
-                    table: Table | None = None, load_column: str = "load",
-                    what: str = "response") -> LoadDifference:
+                    table: Table | None = None, load_column: str = "load") -> LoadDifference:
     """Group rows by load, check that every load was measured at the same positions.
 
     Errors name the table file, row and column when ``table`` is given.

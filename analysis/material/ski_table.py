@@ -81,7 +81,7 @@ def _fill(name: str, x: np.ndarray, profiles: Sequence[StiffnessProfile], fallba
         value[inside] = prof.value(x[inside])
         source[inside] = f"test{k + 1}"
         comments.append(f"{name} measured for {prof.trusted[0]:.4g} <= x <= {prof.trusted[1]:.4g} m "
-                        f"(test {k + 1}, smoothing spline h = h1 + h2, seed Sec. 5.2)")
+                        f"(test {k + 1}: smoothing spline with the test's boundary conditions, seed Sec. 5.2)")
     bad = np.isfinite(value) & ~(value > 0)
     if np.any(bad):
         i = int(np.flatnonzero(bad)[0])
