@@ -3,26 +3,19 @@
 python benchmarks/bench_material.py
 """
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from timing import best_of  # noqa: E402
 
 from analysis.material.bending import BendingTest, naive_flexural_stiffness  # noqa: E402
 from analysis.material.regression import fit_linear  # noqa: E402
 from analysis.material.snow_penetration import SEED_TERMS, PenetrationLaw, _columns, select_terms  # noqa: E402
 from analysis.material.synthetic import synthetic_bending_test, synthetic_penetration_tests  # noqa: E402
-
-
-def best_of(fn, repeat=5):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def main():

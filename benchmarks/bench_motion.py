@@ -3,12 +3,14 @@
 python benchmarks/bench_motion.py
 """
 import sys
-import time
 from pathlib import Path
 
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
+from timing import best_of  # noqa: E402
 
 from analysis.motion.anthropometry import EXAMPLE_MEASURES, Anthropometry  # noqa: E402
 from analysis.motion.inverse_dynamics import (InverseDynamics, Landmarks, constraint_jacobian,  # noqa: E402
@@ -17,15 +19,6 @@ from analysis.motion.skid import SkidAnalysis  # noqa: E402
 from analysis.motion.smoothing import smooth_trajectories  # noqa: E402
 from analysis.motion.synthetic_motion import landing  # noqa: E402
 from analysis.motion.synthetic_tracks import giant_slalom_tracks  # noqa: E402
-
-
-def best_of(fn, repeat=3):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
 
 
 def per_frame_loop(model, y, ydd):

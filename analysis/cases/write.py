@@ -11,15 +11,18 @@ from typing import Any, Mapping, Sequence
 import numpy as np
 
 
-def _format(value: Any) -> str:
+def _format(value: Any, digits: int | None = None) -> str:
     if isinstance(value, (float, np.floating)):
-        return repr(float(value))
+        return repr(float(value)) if digits is None else f"{float(value):.{digits}g}"
     return str(value)
 
 
 def write_table(path: str | Path, columns: Mapping[str, Sequence], *,
-                comments: Sequence[str] = (), overwrite: bool = False) -> Path:
-    """Write ``columns`` (name -> equal-length sequence) as CSV with ``#`` comments first."""
+                comments: Sequence[str] = (), overwrite: bool = False, digits: int | None = None) -> Path:
+    """Write ``columns`` (name -> equal-length sequence) as CSV with ``#`` comments first.
+
+    ``digits``: significant digits of floats (default: all, round-trip exact).
+    """
     path = Path(path)
     if path.exists() and not overwrite:
         raise FileExistsError(f"{path} exists; pass overwrite=True to replace it")
@@ -31,7 +34,7 @@ def write_table(path: str | Path, columns: Mapping[str, Sequence], *,
     n_rows = lengths.pop() if lengths else 0
     lines = [f"# {c}" for c in comments] + [",".join(names)]
     for i in range(n_rows):
-        lines.append(",".join(_format(columns[n][i]) for n in names))
+        lines.append(",".join(_format(columns[n][i], digits) for n in names))
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return path

@@ -33,6 +33,18 @@ from .smoothing import smooth_trajectories
 
 G_DEFAULT = 9.806
 
+# seed Tab. 3.2: extremes of the resultant knee loads during skiing [N, N m] (None: not reported)
+SEED_TABLE_3_2 = {
+    "Maxwell and Hull (1989)": {"shear_anterior": 660.0, "shear_posterior": None, "compression": -625.0,
+                                "extensor_moment": -200.0},
+    "Quinn and Mote (1993)": {"shear_anterior": 1298.0, "shear_posterior": -242.0, "compression": -1778.0,
+                              "extensor_moment": -303.0},
+    "Read and Herzog (1992)": {"shear_anterior": 800.0, "shear_posterior": -280.0, "compression": -2300.0,
+                               "extensor_moment": -630.0},
+    "present study": {"shear_anterior": 880.0, "shear_posterior": None, "compression": -2200.0,
+                      "extensor_moment": -790.0},
+}
+
 
 def constraint_jacobian(model: LinkedSegments, y: np.ndarray) -> np.ndarray:
     """G = dg/dy for frames y (n, 3N): rows = 2 per joint, then N orientations, then 2 root coordinates."""

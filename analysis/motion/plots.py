@@ -57,7 +57,7 @@ def plot_knee(path: str | Path, knee: KneeLoads, *, truth: KneeLoads | None = No
         ax.plot(knee.t, getattr(knee, name), "C0", label="inverse dynamics")
         if truth is not None:
             ax.plot(truth.t, getattr(truth, name), "k--", lw=1, label="forward simulation")
-        if reference and key in reference:
+        if reference and reference.get(key) is not None:
             ax.axhline(reference[key], color="C3", lw=1, ls=":", label="seed Tab. 3.2")
         ax.axhline(0, color="0.6", lw=0.5)
         ax.set_ylabel(label)

@@ -19,7 +19,7 @@ from analysis.material.snow_shear import dependency_test  # noqa: E402
 from analysis.material.synthetic import (reference_EI, seed_law_si, synthetic_bending_test,  # noqa: E402
                                          synthetic_penetration_tests, synthetic_shear_tests)
 from analysis.motion.anthropometry import EXAMPLE_MEASURES, Anthropometry  # noqa: E402
-from analysis.motion.inverse_dynamics import InverseDynamics, Landmarks, joint_loads  # noqa: E402
+from analysis.motion.inverse_dynamics import SEED_TABLE_3_2, InverseDynamics, Landmarks, joint_loads  # noqa: E402
 from analysis.motion.plots import plot_knee, plot_skid  # noqa: E402
 from analysis.motion.skid import SkidAnalysis  # noqa: E402
 from analysis.motion.synthetic_motion import landing  # noqa: E402
@@ -108,8 +108,7 @@ def knee():
             errs.append([np.sqrt(np.mean((getattr(est, a) - getattr(true, a)) ** 2)) / np.abs(getattr(true, a)).max()
                          for a in ("shear", "compression", "moment")])
             if sigma == 0.005 and seed == 0:
-                plot_knee(OUT / "motion_knee.png", est, truth=true,
-                          reference={"shear_anterior": 880.0, "compression": -2200.0, "extensor_moment": -790.0})
+                plot_knee(OUT / "motion_knee.png", est, truth=true, reference=SEED_TABLE_3_2["present study"])
         print(f"  sigma {sigma * 1e3:g} mm: worst of 4 RMS/peak shear {max(e[0] for e in errs):.3f}, "
               f"compression {max(e[1] for e in errs):.3f}, moment {max(e[2] for e in errs):.3f}")
 

@@ -1,7 +1,6 @@
 """``skisnow material stiffness`` and ``skisnow material snowtest``: the material tests (seed 5.2, 6.5)."""
 from __future__ import annotations
 
-import argparse
 import math
 import sys
 from pathlib import Path
@@ -17,13 +16,12 @@ from analysis.material.snow_penetration import (PROPORTIONAL_TERMS, SEED_TERMS, 
                                                 PenetrationLaw, select_terms)
 from analysis.material.snow_shear import ShearData, dependency_test, summarize_by_snow
 from analysis.material.torsion import TorsionSetup, TorsionTest, naive_torsional_stiffness
+from skisnow.commands import add_group, add_output_arguments
 from skisnow.output import output_folder, refuse_existing, write_json
 
 
 def register(subparsers) -> None:
-    group = subparsers.add_parser("material", help="ski stiffness from bending/torsion tests; snow penetration and shear tests")
-    sub = group.add_subparsers(dest="material_command", metavar="COMMAND")
-    group.set_defaults(func=lambda args: (group.print_help(), 2)[1])
+    sub = add_group(subparsers, "material", "ski stiffness from bending/torsion tests; snow penetration and shear tests")
 
     p = sub.add_parser("stiffness", help="EI(x), GJ(x) from bending and torsion tests -> ski CSV (seed 5.2)",
                        description="Bending CSV columns x,F,h (h = downward deflection [m] at x [m] under load F [N]; "
@@ -50,9 +48,7 @@ def register(subparsers) -> None:
     p.add_argument("--EI", type=float, default=None, help="constant EI [N m^2] outside the bending span")
     p.add_argument("--trust-span", type=float, default=0.8, help="middle fraction of each span reported (0.8)")
     p.add_argument("--ski-out", help="ski CSV to write (default OUTPUT/ski.csv)")
-    p.add_argument("--output", help="output folder (default skisnow-output/stiffness)")
-    p.add_argument("--json", help="summary JSON (default OUTPUT/stiffness.json)")
-    p.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    add_output_arguments(p, "stiffness", "stiffness.json")
     p.set_defaults(func=run_stiffness)
 
     s = sub.add_parser("snowtest", help="snow penetration law and ultimate shear pressure (seed 6.5)",
@@ -69,9 +65,7 @@ def register(subparsers) -> None:
     s.add_argument("--law-json", help="write the fitted snow law for the flexible ski (keys law, c1..c4, units)")
     s.add_argument("--shear", help="shear-test CSV")
     s.add_argument("--shear-alpha", type=float, default=0.05, help="significance level of the dependency test")
-    s.add_argument("--output", help="output folder (default skisnow-output/snowtest)")
-    s.add_argument("--json", help="summary JSON (default OUTPUT/snowtest.json)")
-    s.add_argument("--overwrite", action="store_true", help="replace existing output files")
+    add_output_arguments(s, "snowtest", "snowtest.json")
     s.set_defaults(func=run_snowtest)
 
 

@@ -8,22 +8,19 @@ import numpy as np
 
 from analysis.cases import write_table
 from analysis.motion.anthropometry import Anthropometry
-from analysis.motion.inverse_dynamics import InverseDynamics, Landmarks
+from analysis.motion.inverse_dynamics import SEED_TABLE_3_2, InverseDynamics, Landmarks
 from analysis.motion.plots import plot_knee, plot_skid
 from analysis.motion.segments import planar_skier, read_inertial_parameters
 from analysis.motion.skid import SkidAnalysis
 from analysis.motion.ski_points import SkiPoints
 from analysis.motion.slope import SlopePlane
+from skisnow.commands import add_group, add_output_arguments
 from skisnow.output import output_folder, refuse_existing, write_json
 
-# seed Tab. 3.2, "Present study": the knee extremes of a good one-legged landing
-SEED_TABLE_3_2 = {"shear_anterior": 880.0, "compression": -2200.0, "extensor_moment": -790.0}
 
 
 def register(subparsers) -> None:
-    group = subparsers.add_parser("motion", help="skidding from ski tracks; knee loads by inverse dynamics")
-    sub = group.add_subparsers(dest="motion_command", metavar="COMMAND")
-    group.set_defaults(func=lambda args: (group.print_help(), 2)[1])
+    sub = add_group(subparsers, "motion", "skidding from ski tracks; knee loads by inverse dynamics")
 
     k = sub.add_parser("skid", help="ski angle to the direction of travel and shear-off area per turn (seed 6.4)",
                        description="CSV columns frame,t,ski,point,x,y[,z]: four points per ski (1 = tail .. 4 = tip), "
@@ -35,9 +32,7 @@ def register(subparsers) -> None:
     k.add_argument("--sigma", type=float, help="point noise [m] (quintic smoothing with this target; default GCV cubic)")
     k.add_argument("--min-turn", type=float, default=0.4, help="shortest turn [s] (shorter sign changes are noise)")
     k.add_argument("--trim", type=int, default=5, help="frames dropped at each end after smoothing")
-    k.add_argument("--output", help="output folder (default skisnow-output/skid)")
-    k.add_argument("--json", help="summary JSON (default OUTPUT/skid.json)")
-    k.add_argument("--overwrite", action="store_true")
+    add_output_arguments(k, "skid", "skid.json")
     k.set_defaults(func=run_skid)
 
     n = sub.add_parser("knee", help="resultant knee force and moment by planar inverse dynamics (seed 3.2.4)",
@@ -53,9 +48,7 @@ def register(subparsers) -> None:
     n.add_argument("--degree", type=int, choices=(3, 5), default=3, help="smoothing spline degree (3: GCV)")
     n.add_argument("--sigma", type=float, help="landmark noise [m] (needed by --degree 5, else estimated)")
     n.add_argument("--trim", type=int, default=20, help="frames dropped at each end (seed: 20)")
-    n.add_argument("--output", help="output folder (default skisnow-output/knee)")
-    n.add_argument("--json", help="summary JSON (default OUTPUT/knee.json)")
-    n.add_argument("--overwrite", action="store_true")
+    add_output_arguments(n, "knee", "knee.json")
     n.set_defaults(func=run_knee)
 
 
@@ -108,9 +101,9 @@ def run_knee(args) -> int:
                 comments=["knee loads of the thigh on the shank in the shank frame (seed Fig. 3.5): shear anterior +, "
                           "compression along the shank (negative = compressive), moment extensor -; "
                           "force_x, force_z in the world frame; SI units"])
-    plot_knee(out / "knee.png", knee, reference=SEED_TABLE_3_2)
+    plot_knee(out / "knee.png", knee, reference=SEED_TABLE_3_2["present study"])
     ext = knee.extremes()
-    write_json(json_path, {"extremes": ext, "seed_table_3_2_present_study": SEED_TABLE_3_2,
+    write_json(json_path, {"extremes": ext, "seed_table_3_2": SEED_TABLE_3_2,
                            "body_and_equipment_mass": model.total_mass,
                            "segments": {s.name: {"mass": s.mass, "inertia": s.inertia, "length": s.length}
                                         for s in model.segments},

@@ -7,14 +7,12 @@ import pytest
 
 from analysis.motion.anthropometry import EXAMPLE_MEASURES, Anthropometry
 from analysis.motion.forward_dynamics import ForwardDynamics
-from analysis.motion.inverse_dynamics import InverseDynamics, Landmarks, joint_loads
+from analysis.motion.inverse_dynamics import SEED_TABLE_3_2, InverseDynamics, Landmarks, joint_loads
 from analysis.motion.segments import Joint, LinkedSegments, Segment, rotate
 from analysis.motion.synthetic_motion import landing
 
 G = 9.806
 LANDMARKS = ("ski_tip", "ski_tail", "ankle", "knee", "hip", "waist", "neck", "vertex", "shoulder", "elbow", "wrist")
-# seed Tab. 3.2, "Present study" row: shear 880 N anterior, compression -2200 N, extensor moment -790 N m
-SEED_PRESENT_STUDY = {"shear_anterior": 880.0, "compression": -2200.0, "extensor_moment": -790.0}
 
 
 @pytest.fixture(scope="module")
@@ -144,7 +142,9 @@ def test_landing_magnitudes_compare_with_seed_table_3_2(model, sim):
     """Plausibility: the synthetic landing's extremes have the seed's signs and lie within a factor 2
     of the seed's own inverse-dynamics row (880 N, -2200 N, -790 N m)."""
     ext = joint_loads(model, sim.t, sim.y, sim.ydd, g=G).knee().extremes()
-    for key, seed in SEED_PRESENT_STUDY.items():
+    for key, seed in SEED_TABLE_3_2["present study"].items():
+        if seed is None:
+            continue
         assert np.sign(ext[key]) == np.sign(seed), key
         assert 0.5 <= ext[key] / seed <= 2.0, (key, ext[key])
 
