@@ -5,6 +5,13 @@ for bounds, Levenberg-Marquardt without) that accepts an analytic Jacobian
 (variational equations, seed Eq. 2.26-2.28), supports several starts, and
 returns a :class:`~analysis.fitting.result.FitResult` with intervals.  A fit
 that does not converge says so in ``converged`` and ``message``.
+
+Positivity can be imposed by bounds or, as in seed Eq. 2.25, by fitting the
+square roots of the parameters named in ``squared`` (their estimates and
+intervals are reported for the parameters themselves).  A residual function may
+return non-finite values at trial points outside the model's domain (a skier
+who never reaches a photocell): the trust-region method then shortens the step.
+Only the start values must give finite residuals.
 """
 from __future__ import annotations
 
@@ -13,7 +20,7 @@ from typing import Callable, Mapping, Sequence
 import numpy as np
 from scipy.optimize import least_squares
 
-from .result import FitResult, Parameter, estimates_from_jacobian
+from .result import Estimate, FitResult, Parameter, estimates_from_jacobian
 
 ResidualFn = Callable[[np.ndarray], np.ndarray]
 JacobianFn = Callable[[np.ndarray], np.ndarray]
@@ -31,7 +38,8 @@ def fit_least_squares(residuals: ResidualFn, parameters: Sequence[Parameter], *,
                       x_scale: Sequence[float] | str = "jac",
                       ftol: float = 1e-12, xtol: float = 1e-12, gtol: float = 1e-12,
                       max_nfev: int | None = None,
-                      diff_step: float | None = None) -> FitResult:
+                      diff_step: float | None = None,
+                      squared: Sequence[str] = ()) -> FitResult:
     """Minimize ``sum(residuals(p)**2)`` over ``parameters``.
 
     ``residuals(p)`` returns measured minus model (or its negative), a 1-D array.
@@ -39,7 +47,13 @@ def fit_least_squares(residuals: ResidualFn, parameters: Sequence[Parameter], *,
     finite differences are used.  ``starts`` lists alternative start values
     (name -> value); the best optimum is kept and disagreement between starts
     is reported in ``notes``.  ``sigma`` is the known noise standard deviation.
+    ``squared`` names parameters (lower bound >= 0) fitted as p = u^2 (Eq. 2.25).
     """
+    squared = set(squared or ())
+    if squared:
+        return _fit_squared(residuals, parameters, squared, jacobian=jacobian, sigma=sigma, starts=starts,
+                            typical=typical, x_scale=x_scale, ftol=ftol, xtol=xtol, gtol=gtol,
+                            max_nfev=max_nfev, diff_step=diff_step)
     names = [p.name for p in parameters]
     lower = np.array([p.lower for p in parameters], dtype=float)
     upper = np.array([p.upper for p in parameters], dtype=float)
@@ -52,14 +66,18 @@ def fit_least_squares(residuals: ResidualFn, parameters: Sequence[Parameter], *,
         vec = np.array([start.get(p.name, p.start) for p in parameters], dtype=float)
         start_vectors.append(np.clip(vec, lower, upper))
 
+    state = {"start": True, "method": None}
+
     def fun(x):
         r = np.asarray(residuals(x), dtype=float).ravel()
-        if not np.all(np.isfinite(r)):
+        if not np.all(np.isfinite(r)) and (state["start"] or state["method"] == "lm"):
             raise FitError(f"the model gave non-finite residuals at {dict(zip(names, x))}")
+        state["start"] = False
         return r
 
     r0 = fun(start_vectors[0])
     method = "trf" if bounded or r0.size < len(names) else "lm"
+    state["method"] = method
     kwargs = dict(method=method, x_scale=x_scale, ftol=ftol, xtol=xtol, gtol=gtol, max_nfev=max_nfev)
     if jacobian is not None:
         kwargs["jac"] = lambda x: np.asarray(jacobian(x), dtype=float)
@@ -70,6 +88,7 @@ def fit_least_squares(residuals: ResidualFn, parameters: Sequence[Parameter], *,
 
     runs = []
     for x0 in start_vectors:
+        state["start"] = True
         try:
             runs.append(least_squares(fun, x0, **kwargs))
         except FitError as exc:
@@ -95,3 +114,67 @@ def fit_least_squares(residuals: ResidualFn, parameters: Sequence[Parameter], *,
                      covariance=cov, jacobian=np.asarray(J), sigma=used_sigma,
                      sigma_known=sigma is not None, converged=converged, message=best.message,
                      nfev=int(best.nfev), njev=int(best.njev or 0), notes=notes + id_notes)
+
+
+def _fit_squared(residuals, parameters, squared, *, jacobian, sigma, starts, typical, **options) -> FitResult:
+    """Fit u with p = u^2 for the ``squared`` parameters; report estimates for p (Eq. 2.25)."""
+    names = [p.name for p in parameters]
+    unknown = squared - set(names)
+    if unknown:
+        raise ValueError(f"squared names unknown parameter(s) {sorted(unknown)}")
+    sq = np.array([n in squared for n in names])
+    u_params = []
+    for p, is_sq in zip(parameters, sq):
+        if not is_sq:
+            u_params.append(p)
+            continue
+        if p.lower < 0:
+            raise ValueError(f"parameter {p.name}: a squared parameter needs a lower bound >= 0, got {p.lower}")
+        hi = np.sqrt(p.upper) if np.isfinite(p.upper) else np.inf
+        lo = np.sqrt(p.lower) if p.lower > 0 else -hi
+        u_params.append(Parameter(p.name, float(np.sqrt(p.start)), lo, hi, p.unit, p.description))
+
+    def to_p(u):
+        u = np.asarray(u, dtype=float)
+        return np.where(sq, u * u, u)
+
+    def d_p(u):
+        return np.where(sq, 2.0 * np.asarray(u, dtype=float), 1.0)
+
+    u_starts = [{k: (float(np.sqrt(max(v, 0.0))) if k in squared else v) for k, v in s.items()}
+                for s in (starts or ())]
+    u_jac = None if jacobian is None else (lambda u: np.asarray(jacobian(to_p(u)), float) * d_p(u))
+    fit_u = fit_least_squares(lambda u: residuals(to_p(u)), u_params, jacobian=u_jac, sigma=sigma,
+                              starts=u_starts, typical=None, **options)
+    u = np.array([fit_u.parameters[n].value for n in names])
+    d = d_p(u)
+    estimates = {}
+    for i, name in enumerate(names):
+        e = fit_u.parameters[name]
+        if not sq[i]:
+            estimates[name] = e
+            continue
+        value = float(u[i] ** 2)
+
+        def square_interval(lo, hi):
+            if not (np.isfinite(lo) and np.isfinite(hi)):
+                return (0.0, np.inf)
+            if lo <= 0.0 <= hi:
+                return (0.0, max(lo * lo, hi * hi))
+            a, b = sorted((lo * lo, hi * hi))
+            return (a, b)
+        se = abs(d[i]) * e.stderr if e.identifiable and np.isfinite(e.stderr) else np.inf
+        ok = e.identifiable and np.isfinite(se) and se <= abs(value) + (typical or {}).get(name, 0.0)
+        estimates[name] = Estimate(value=value, stderr=float(se), ci90=square_interval(*e.ci90),
+                                   ci95=square_interval(*e.ci95), unit=e.unit, identifiable=bool(ok),
+                                   at_bound=e.at_bound)
+    with np.errstate(invalid="ignore"):
+        cov = fit_u.covariance * np.outer(d, d)
+    notes = [n for n in fit_u.notes if "is not identifiable" not in n]
+    notes += [f"{n} is not identifiable from this data" for n, e in estimates.items() if not e.identifiable]
+    notes.append(f"fitted as squares (Eq. 2.25): {sorted(squared)}")
+    with np.errstate(divide="ignore", invalid="ignore"):
+        J = fit_u.jacobian / d if fit_u.jacobian is not None else None
+    return FitResult(parameters=estimates, residuals=fit_u.residuals, covariance=cov, jacobian=J,
+                     sigma=fit_u.sigma, sigma_known=fit_u.sigma_known, converged=fit_u.converged,
+                     message=fit_u.message, nfev=fit_u.nfev, njev=fit_u.njev, notes=notes)

@@ -1,0 +1,101 @@
+"""``skisnow friction fit CASE_DIR``: snow friction and drag area from photocell times or positions.
+
+Prints the parameters with their 90 % and 95 % intervals, the identifiability
+verdicts and the correlation matrix; writes a plot of measured vs fitted and
+the residuals (default ``skisnow-output/friction/<case>_fit.png``); with
+``--json OUT.json`` the result as
+``{"parameters": {"mu": {"value", "ci95"}, ...}, "rms", "identifiable", "correlation"}``.
+"""
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+DEFAULT_OUTPUT = Path("skisnow-output") / "friction"
+
+
+def register(subparsers) -> None:
+    parser = subparsers.add_parser("friction", help="snow friction and drag area from runs and traverses",
+                                   description=__doc__.split("\n\n")[0])
+    sub = parser.add_subparsers(dest="friction_command", metavar="COMMAND")
+    fit = sub.add_parser("fit", help="fit mu, CdA and v0 to a straight_run or traverse case")
+    fit.add_argument("case_dir", metavar="CASE_DIR", help="case folder (case.toml + CSV files)")
+    fit.add_argument("--json", metavar="OUT.json", help="write the result as JSON")
+    fit.add_argument("--plot", metavar="OUT.png",
+                     help=f"figure file (default {DEFAULT_OUTPUT}/<case>_fit.png)")
+    fit.add_argument("--no-plot", action="store_true", help="do not write a figure")
+    fit.add_argument("--friction", default=None, help="friction law: constant (default), velocity, load")
+    fit.add_argument("--drag", default=None, help="drag law: constant (default), crisis, roberts, schenau")
+    fit.add_argument("--effect", action="append", default=[], metavar="ID",
+                     help="add an effect by id (velocity_friction, reynolds_drag, load_friction); repeatable")
+    fit.add_argument("--positivity", choices=("bounds", "square"), default="bounds",
+                     help="keep mu and CdA >= 0 by bounds (default) or by squared parameters (seed Eq. 2.25)")
+    fit.add_argument("--profile", action="append", default=[], metavar="PARAM",
+                     help="also compute the profile likelihood of PARAM (flat = not identifiable); repeatable")
+    fit.set_defaults(func=run_fit)
+    parser.set_defaults(func=lambda args: (parser.print_help(), 2)[1])
+
+
+def _format_table(fit) -> str:
+    lines = [f"{'parameter':<12}{'value':>12}  {'90 % interval':>26}  {'95 % interval':>26}  unit"]
+    for name, e in fit.parameters.items():
+        flags = []
+        if not e.identifiable:
+            flags.append("NOT IDENTIFIABLE")
+        if e.at_bound:
+            flags.append("at bound")
+        lines.append(f"{name:<12}{e.value:>12.5g}  [{e.ci90[0]:>11.5g}, {e.ci90[1]:>11.5g}]  "
+                     f"[{e.ci95[0]:>11.5g}, {e.ci95[1]:>11.5g}]  {e.unit:<5}{'  ' + ', '.join(flags) if flags else ''}")
+    return "\n".join(lines)
+
+
+def _format_correlation(fit) -> str:
+    names = fit.names
+    corr = fit.correlation
+    head = " " * 12 + "".join(f"{n:>10}" for n in names)
+    rows = [head] + [f"{a:<12}" + "".join(f"{corr[i, j]:>10.3f}" for j in range(len(names)))
+                     for i, a in enumerate(names)]
+    return "\n".join(rows)
+
+
+def run_fit(args) -> int:
+    from analysis.cases import load_case
+    from analysis.fitting import FitError
+    from analysis.pointmass import experiment_from_case
+    from analysis.pointmass.plot import plot_fit
+
+    case = load_case(args.case_dir)
+    for warning in case.warnings:
+        print(f"warning: {warning}", file=sys.stderr)
+    experiment = experiment_from_case(case)
+    model = experiment.model(friction=args.friction, drag=args.drag, effects=args.effect)
+    try:
+        fit = experiment.fit(model, positivity=args.positivity)
+        for name in args.profile:
+            if name not in fit.names:
+                raise ValueError(f"--profile {name}: the model has no parameter '{name}'; it has {fit.names}")
+            print(f"profile likelihood of {name} ...", file=sys.stderr, flush=True)
+            experiment.profile(fit, name)
+    except FitError as exc:
+        print(f"skisnow: fit failed: {exc}", file=sys.stderr)
+        return 1
+    unit = experiment.unit
+    print(f"{case.title}  [{case.experiment}, {case.folder}]")
+    print(f"model: {model.describe()}")
+    print(_format_table(fit))
+    sigma_text = f"{fit.sigma:.3g} {unit} ({'known' if fit.sigma_known else 'estimated from the residuals'})"
+    print(f"rms = {fit.rms:.4g} {unit}  (n = {fit.n}; noise sigma = {sigma_text})")
+    print("correlation:")
+    print(_format_correlation(fit))
+    for note in fit.notes:
+        print(f"note: {note}")
+    if args.json:
+        Path(args.json).parent.mkdir(parents=True, exist_ok=True)
+        Path(args.json).write_text(json.dumps(fit.to_json(), indent=2) + "\n", encoding="utf-8")
+        print(f"wrote {args.json}")
+    if not args.no_plot:
+        target = Path(args.plot) if args.plot else DEFAULT_OUTPUT / f"{Path(case.folder).resolve().name}_fit.png"
+        plot_fit(fit, target)
+        print(f"wrote {target}")
+    return 0
