@@ -39,7 +39,8 @@ def fit_least_squares(residuals: ResidualFn, parameters: Sequence[Parameter], *,
                       ftol: float = 1e-12, xtol: float = 1e-12, gtol: float = 1e-12,
                       max_nfev: int | None = None,
                       diff_step: float | None = None,
-                      squared: Sequence[str] = ()) -> FitResult:
+                      squared: Sequence[str] = (),
+                      method: str | None = None) -> FitResult:
     """Minimize ``sum(residuals(p)**2)`` over ``parameters``.
 
     ``residuals(p)`` returns measured minus model (or its negative), a 1-D array.
@@ -48,12 +49,14 @@ def fit_least_squares(residuals: ResidualFn, parameters: Sequence[Parameter], *,
     (name -> value); the best optimum is kept and disagreement between starts
     is reported in ``notes``.  ``sigma`` is the known noise standard deviation.
     ``squared`` names parameters (lower bound >= 0) fitted as p = u^2 (Eq. 2.25).
+    ``method`` is scipy's ("trf", "dogbox", "lm"); default "trf" with bounds, else
+    "lm".  "dogbox" copes better with bounds that become active in curved valleys.
     """
     squared = set(squared or ())
     if squared:
         return _fit_squared(residuals, parameters, squared, jacobian=jacobian, sigma=sigma, starts=starts,
                             typical=typical, x_scale=x_scale, ftol=ftol, xtol=xtol, gtol=gtol,
-                            max_nfev=max_nfev, diff_step=diff_step)
+                            max_nfev=max_nfev, diff_step=diff_step, method=method)
     names = [p.name for p in parameters]
     lower = np.array([p.lower for p in parameters], dtype=float)
     upper = np.array([p.upper for p in parameters], dtype=float)
@@ -76,7 +79,10 @@ def fit_least_squares(residuals: ResidualFn, parameters: Sequence[Parameter], *,
         return r
 
     r0 = fun(start_vectors[0])
-    method = "trf" if bounded or r0.size < len(names) else "lm"
+    if method is None:
+        method = "trf" if bounded or r0.size < len(names) else "lm"
+    elif method not in ("trf", "dogbox", "lm"):
+        raise ValueError(f"method must be 'trf', 'dogbox' or 'lm', got {method!r}")
     state["method"] = method
     kwargs = dict(method=method, x_scale=x_scale, ftol=ftol, xtol=xtol, gtol=gtol, max_nfev=max_nfev)
     if jacobian is not None:

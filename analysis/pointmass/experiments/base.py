@@ -70,6 +70,9 @@ class PointMassExperiment:
         self.title = title
         self.source = source
         self.rtol = 1e-9
+        #: scipy's least-squares method: dogbox handles the active bounds of nested effects
+        #: (drag_drop = 0, a crisis pressed against the speed range) where trf crawls
+        self.method = "dogbox"
 
     # -- to be provided by subclasses -------------------------------------------
     @property
@@ -137,12 +140,18 @@ class PointMassExperiment:
             raise ValueError(f"positivity must be 'bounds' or 'square', got {positivity!r}")
         start_values = dict(start.values) if isinstance(start, FitResult) else dict(start or {})
         start_values = {k: v for k, v in start_values.items() if k in model.names}
+        bounds = dict(bounds or {})
         params = model.with_parameters(start_values, bounds)
         rtol = self.rtol if rtol is None else rtol
+        speeds = self.check_start(model, [p.start for p in params])
         extra_starts = [dict(s) for s in starts]
         for law in (model.friction, model.drag):
-            for s in getattr(law, "start_values", ()):
-                extra_starts.append({**start_values, **s})
+            law_starts = list(getattr(law, "start_values", ()))
+            if hasattr(law, "speed_range"):
+                law_bounds, law_starts = law.speed_range(float(np.min(speeds)), float(np.max(speeds)))
+                bounds = {**law_bounds, **bounds}
+            extra_starts += [{**start_values, **s} for s in law_starts]
+        params = model.with_parameters(start_values, bounds)
         cache: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
         first = {"done": False}
 
@@ -161,12 +170,11 @@ class PointMassExperiment:
             first["done"] = True
             return cache[key]
 
-        self.check_start(model, [p.start for p in params])
         squared = [p.name for p in params if p.lower == 0.0 and p.name != "v0"] if positivity == "square" else ()
         typical = {**model.typical}
         result = fit_least_squares(lambda x: evaluate(x)[0], params, jacobian=lambda x: evaluate(x)[1],
                                    sigma=self.sigma, starts=extra_starts, typical=typical, squared=squared,
-                                   ftol=1e-10, xtol=1e-10, gtol=1e-10, max_nfev=200)
+                                   ftol=1e-10, xtol=1e-10, gtol=1e-10, max_nfev=200, method=self.method)
         if not result.converged:
             raise FitError(f"{self.describe()}: the fit of {model.describe()} did not converge "
                            f"({result.message}); no result")
@@ -216,12 +224,17 @@ class PointMassExperiment:
                 fit.notes.append(note + " (flat profile likelihood)")
         return prof
 
-    def check_start(self, model, p) -> None:
-        """Evaluate the model at the start values; a domain error there is the user's to see."""
+    def check_start(self, model, p) -> np.ndarray:
+        """Evaluate the model at the start values; return its speeds at the data [m/s].
+
+        A domain error there (the skier stops before a photocell) is the user's to see.
+        """
         try:
-            self.predict(model, model.vector(p), sensitivities=False)
+            traj = self.predict(model, model.vector(p), sensitivities=False)[2]
         except ModelDomainError as exc:
-            raise ModelDomainError(f"{self.describe()}: with the start values {model.as_dict(p)}: {exc}") from None
+            raise type(exc)(f"{self.describe()}, at the start values: {exc}; "
+                            "give start values (start={...}) with which the model covers the data") from None
+        return np.concatenate([[model.vector(p)[-1]], self.feature_states(traj)[3]])
 
     def describe(self) -> str:
         return f"{self.kind} '{self.title or self.source}'"

@@ -72,7 +72,9 @@ class CrisisDrag(DragLaw):
     """The drag area of ``base`` times 1 - f S((v - v_crit) / width): a smooth drag crisis.
 
     ``width`` [m/s] is fixed (not fitted); f (``drag_drop``) and v_crit are fitted.
-    Alternative start values for v_crit are in :attr:`start_values`.
+    Alternative start values for v_crit are in :attr:`start_values`.  A crisis
+    outside the speeds of a run only rescales CdA (f and CdA then trade off
+    exactly), so a fit confines v_crit to the speeds it covers (:meth:`speed_range`).
     """
 
     name = "crisis"
@@ -90,6 +92,15 @@ class CrisisDrag(DragLaw):
             Parameter("drag_drop", 0.3, 0.0, 0.95, "", "fraction by which the drag area falls"),
             Parameter("v_crit", 10.0, 1.0, 40.0, "m/s", "critical speed of the drag crisis"))
         self.start_values = [{"v_crit": v} for v in v_crit_starts]
+
+    def speed_range(self, v_min: float, v_max: float):
+        """(bounds, alternative starts) of v_crit for a run covering speeds v_min..v_max [m/s]."""
+        lo = max(v_min + 2.0 * self.width, self.parameters[-1].lower)
+        hi = min(v_max - 2.0 * self.width, self.parameters[-1].upper)
+        if not hi > lo:
+            return {}, []
+        starts = [lo + f * (hi - lo) for f in (0.25, 0.5, 0.75)]
+        return {"v_crit": (lo, hi)}, [{"v_crit": v} for v in starts]
 
     def area(self, t, tw, v, p):
         f, vc = p[-2], p[-1]

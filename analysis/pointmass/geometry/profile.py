@@ -36,6 +36,7 @@ class Profile:
     """
 
     kind = "profile"
+    friction_load = "normal"   # the reaction is normal to the profile: N = |G^T lambda| (Eq. 2.19)
 
     def __init__(self, x, z, *, smoothing: float | None = None, table=None,
                  max_segment_slope: float = MAX_SEGMENT_SLOPE):

@@ -73,6 +73,7 @@ class Track3D:
     """
 
     kind = "track3d"
+    friction_load = "total"    # N = ||G^T lambda||, lateral holding force included (Eq. 6.6)
 
     def __init__(self, surface, x, y, *, smoothing: float | None = None):
         self.surface = surface

@@ -4,8 +4,11 @@ The slope alpha and the traverse angle beta (between the fall line and the
 direction of travel, measured in the plane; 0 = straight down) are constant, so
 the equation of motion is the ODE s'' = a + b s'^2 with
 a = g sin(alpha) cos(beta) - mu g cos(alpha) and b = -rho CdA / (2 m) (Eq. 2.22; the
-seed writes the gravity term with alpha < 0).  The normal force is
-N = m g cos(alpha), as in the seed ("we ignored the band cut out of the plane").
+seed writes the gravity term with alpha < 0).  The friction acts with the normal
+force on the plane, N = m g cos(alpha), as in the seed ("we ignored the band cut
+out of the plane").  The skis also hold the skier against the lateral pull
+m g sin(alpha) sin(beta); with ``friction_load="total"`` that force loads the
+friction too, N = m g sqrt(cos^2 alpha + sin^2 alpha sin^2 beta) (the rule of Eq. 6.6).
 
 :func:`closed_form` gives s(t) and v(t) of Eq. 2.22 for constant coefficients,
 the reference the ODE solver is checked against.
@@ -22,8 +25,14 @@ class InclinedPlane:
 
     kind = "traverse"
 
-    def __init__(self, slope: float, traverse: float, length: float = math.inf):
-        """``slope`` and ``traverse`` in radians; ``length`` [m] of usable track."""
+    def __init__(self, slope: float, traverse: float, length: float = math.inf, friction_load: str = "normal"):
+        """``slope`` and ``traverse`` in radians; ``length`` [m] of usable track.
+
+        ``friction_load``: "normal" (Eq. 2.22, default) or "total" (normal and lateral reaction).
+        """
+        if friction_load not in ("normal", "total"):
+            raise ValueError(f"friction_load must be 'normal' or 'total', got {friction_load!r}")
+        self.friction_load = friction_load
         if not (0.0 <= slope < 0.5 * math.pi):
             raise ValueError(f"slope must be in [0, 90) degrees, got {math.degrees(slope)}")
         if not (-0.5 * math.pi < traverse < 0.5 * math.pi):
@@ -38,13 +47,17 @@ class InclinedPlane:
         self._k = math.tan(traverse) / ca                     # y = k x in the horizontal plane
 
     @classmethod
-    def from_degrees(cls, slope_deg: float, traverse_deg: float, length: float = math.inf):
-        return cls(math.radians(slope_deg), math.radians(traverse_deg), length)
+    def from_degrees(cls, slope_deg: float, traverse_deg: float, length: float = math.inf,
+                     friction_load: str = "normal"):
+        return cls(math.radians(slope_deg), math.radians(traverse_deg), length, friction_load)
 
     def local(self, q: float, v: float, g: float):
         """(dq/dt, d/dq, d/dv, a_t, da_t/dq, N/m, d(N/m)/dq, d(N/m)/dv, contact); q = s."""
-        n = g * math.cos(self.slope)
-        return (v, 0.0, 1.0, g * math.sin(self.slope) * math.cos(self.traverse), 0.0, n, 0.0, 0.0, n)
+        contact = g * math.cos(self.slope)
+        n = contact
+        if self.friction_load == "total":
+            n = g * math.hypot(math.cos(self.slope), math.sin(self.slope) * math.sin(self.traverse))
+        return (v, 0.0, 1.0, g * math.sin(self.slope) * math.cos(self.traverse), 0.0, n, 0.0, 0.0, contact)
 
     def arc_length(self, q):
         return np.asarray(q, dtype=float)

@@ -6,8 +6,10 @@ Differentiating the position constraints twice gives G a = c(X, V) (index 1);
 Baumgarte's terms -2 xi G V - xi^2 g keep the drift of the position and velocity
 constraints from growing.  lambda then follows from the 2x2 system
 G G^T lambda = m c~ - G m g_vec, because friction and drag act along the velocity
-and G V = 0 (they do no work against the constraints).  The normal force is
-N = ||G^T lambda|| (Eq. 6.6); the skier leaves the snow where the component of
+and G V = 0 (they do no work against the constraints).  The normal force that
+loads the friction is N = ||G^T lambda|| (Eq. 6.6) or, where the geometry says
+so (``friction_load = "normal"``: profile, Eq. 2.19, and the traverse, Eq. 2.22),
+its component along the surface normal.  The skier leaves the snow where the component of
 G^T lambda along the upward surface normal becomes negative (for the profile:
 where lambda of Eq. 2.19 changes sign) - a terminal event, reported, never
 integrated through.
@@ -62,7 +64,7 @@ class DaeSolution:
     def normal_force(self, t) -> np.ndarray:
         """N = ||G^T lambda|| [N] at the times t (Eq. 6.6)."""
         y = self.state(np.atleast_1d(t))
-        return np.array([_reaction(self.model, y[:, i], self._xi)[1] for i in range(y.shape[1])])
+        return self.model.mass * np.array([_reaction(self.model, y[:, i], self._xi)[1] for i in range(y.shape[1])])
 
     def crossing_times(self, targets) -> np.ndarray:
         return np.array([self.crossings[float(x)] for x in targets])
@@ -81,8 +83,8 @@ def _reaction(model, y, xi):
     det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
     lam = np.array([A[1, 1] * rhs[0] - A[0, 1] * rhs[1], A[0, 0] * rhs[1] - A[1, 0] * rhs[0]]) / det
     r = G.T @ lam
-    n = math.sqrt(float(r @ r))
     contact = float(r @ geom.surface_normal(X))
+    n = math.sqrt(float(r @ r)) if geom.friction_load == "total" else contact
     return r, n, contact
 
 
