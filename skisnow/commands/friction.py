@@ -31,6 +31,8 @@ def register(subparsers) -> None:
                      help="add an effect by id (velocity_friction, reynolds_drag, load_friction); repeatable")
     fit.add_argument("--positivity", choices=("bounds", "square"), default="bounds",
                      help="keep mu and CdA >= 0 by bounds (default) or by squared parameters (seed Eq. 2.25)")
+    fit.add_argument("--start", action="append", default=[], metavar="NAME=VALUE",
+                     help="start value of a parameter, e.g. --start mu=0.02; repeatable")
     fit.add_argument("--profile", action="append", default=[], metavar="PARAM",
                      help="also compute the profile likelihood of PARAM (flat = not identifiable); repeatable")
     fit.set_defaults(func=run_fit)
@@ -59,6 +61,19 @@ def _format_correlation(fit) -> str:
     return "\n".join(rows)
 
 
+def _parse_starts(items) -> dict[str, float]:
+    starts = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        try:
+            if not sep:
+                raise ValueError
+            starts[name.strip()] = float(value)
+        except ValueError:
+            raise ValueError(f"--start {item!r}: expected NAME=VALUE with a number, e.g. mu=0.02") from None
+    return starts
+
+
 def run_fit(args) -> int:
     from analysis.cases import load_case
     from analysis.fitting import FitError
@@ -71,7 +86,7 @@ def run_fit(args) -> int:
     experiment = experiment_from_case(case)
     model = experiment.model(friction=args.friction, drag=args.drag, effects=args.effect)
     try:
-        fit = experiment.fit(model, positivity=args.positivity)
+        fit = experiment.fit(model, positivity=args.positivity, start=_parse_starts(args.start))
         for name in args.profile:
             if name not in fit.names:
                 raise ValueError(f"--profile {name}: the model has no parameter '{name}'; it has {fit.names}")

@@ -121,12 +121,13 @@ class PointMassExperiment:
             effects: Sequence[str] = (), start: FitResult | Mapping[str, float] | None = None,
             starts: Sequence[Mapping[str, float]] = (), positivity: str = "bounds",
             profile: Sequence[str] = (), bounds: Mapping[str, tuple[float, float]] | None = None,
-            rtol: float | None = None) -> PointMassFit:
+            rtol: float | None = None, submodel_starts: bool = True) -> PointMassFit:
         """Least squares on the measured quantity with analytic sensitivities.
 
         ``start``: a previous fit (e.g. the base fit) or a mapping of start values;
         parameters it does not name keep their own starts.  ``starts``: further
-        start values; the submodels' own alternative starts are added.
+        start values; the submodels' own alternative starts are added unless
+        ``submodel_starts`` is False (the best optimum is kept; disagreement is noted).
         ``positivity``: "bounds" (default) or "square" (the seed's Eq. 2.25).
         ``profile``: parameters whose profile likelihood is computed; a flat one
         marks the parameter as not identifiable.
@@ -150,7 +151,8 @@ class PointMassExperiment:
             if hasattr(law, "speed_range"):
                 law_bounds, law_starts = law.speed_range(float(np.min(speeds)), float(np.max(speeds)))
                 bounds = {**law_bounds, **bounds}
-            extra_starts += [{**start_values, **s} for s in law_starts]
+            if submodel_starts:
+                extra_starts += [{**start_values, **s} for s in law_starts]
         params = model.with_parameters(start_values, bounds)
         cache: dict[bytes, tuple[np.ndarray, np.ndarray]] = {}
         first = {"done": False}

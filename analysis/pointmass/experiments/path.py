@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry import Track3D
-from ..solvers import NotReachedError, solve_ode
+from ..solvers import LeftSurfaceError, NotReachedError, solve_ode
 from .base import PointMassExperiment
 
 
@@ -56,7 +56,8 @@ class PathRun(PointMassExperiment):
     def predict(self, model, p, sensitivities=True, rtol=None):
         traj = self.simulate(model, p, sensitivities, rtol)
         if traj.stop.reason != "time":
-            raise NotReachedError(f"the model gives no position after t = {traj.stop.t:.4g} s with "
+            error = LeftSurfaceError if traj.stop.reason == "left_surface" else NotReachedError
+            raise error(f"the model gives no position after t = {traj.stop.t:.4g} s with "
                                   f"{model.as_dict(p)}: {traj.stop.describe()}")
         y = traj.state(self.times)
         q, _, sq, _ = traj.split(y)

@@ -11,7 +11,7 @@ import numpy as np
 
 from ...cases import Case, CaseError
 from ..geometry import Profile
-from ..solvers import NotReachedError, solve_ode
+from ..solvers import LeftSurfaceError, NotReachedError, solve_ode
 from .base import PointMassExperiment
 
 
@@ -91,8 +91,11 @@ class StraightRun(PointMassExperiment):
             i = int(np.argmin(reached))
             where = (f"{self.times_table.path}, line {self.times_table.line_of(i)}"
                      if self.times_table is not None else f"photocell {i + 1}")
-            raise NotReachedError(f"the skier never reaches the photocell at x = {self.photocell_x[i]} m "
-                                  f"({where}) with {model.as_dict(p)}: {traj.stop.describe()}") from None
+            error = LeftSurfaceError if traj.stop.reason == "left_surface" else NotReachedError
+            extra = ("; the normal force from the constraint changes sign there, the point mass would fly "
+                     "(seed Sec. 2.5.1) and the model does not hold beyond" if error is LeftSurfaceError else "")
+            raise error(f"the skier never reaches the photocell at x = {self.photocell_x[i]} m "
+                        f"({where}) with {model.as_dict(p)}: {traj.stop.describe()}{extra}") from None
         return t, dt, traj
 
     def feature_states(self, traj):

@@ -10,7 +10,7 @@ import numpy as np
 
 from ...cases import Case, CaseError
 from ..geometry import InclinedPlane
-from ..solvers import NotReachedError, solve_ode
+from ..solvers import LeftSurfaceError, NotReachedError, solve_ode
 from .base import PointMassExperiment
 
 
@@ -84,7 +84,8 @@ class Traverse(PointMassExperiment):
             i = int(np.searchsorted(self.times, traj.stop.t))
             where = (f"{self.positions_table.path}, line {self.positions_table.line_of(i)}"
                      if self.positions_table is not None else f"row {i + 1}")
-            raise NotReachedError(f"the model gives no position at t = {self.times[i]} s ({where}) with "
+            error = LeftSurfaceError if traj.stop.reason == "left_surface" else NotReachedError
+            raise error(f"the model gives no position at t = {self.times[i]} s ({where}) with "
                                   f"{model.as_dict(p)}: {traj.stop.describe()}")
         y = traj.state(self.times)
         q, _, sq, _ = traj.split(y)

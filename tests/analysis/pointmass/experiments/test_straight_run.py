@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 from analysis.cases import CaseError, load_case, write_case
-from analysis.pointmass import NotReachedError, Profile, StraightRun, experiment_from_case
+from analysis.pointmass import LeftSurfaceError, NotReachedError, Profile, StraightRun, experiment_from_case
 from analysis.pointmass.coverage import straight_run_coverage
 from analysis.pointmass.synthetic import STRAIGHT_RUN_TRUTH, straight_run_case
 
@@ -85,3 +85,12 @@ def test_a_skier_who_never_reaches_a_photocell_is_named(tmp_path):
         exp.fit()
     fit = exp.fit(start={"mu": 0.01, "cda": 0.1, "v0": 8.0})    # a start that reaches every photocell
     assert fit.converged and fit.trajectory.stop.q >= 190.0
+
+
+def test_leaving_the_surface_is_reported_not_integrated_through():
+    """A crest of radius 20 m from x = 30 m at 23 m/s: v^2/R > g, the skier flies off where it starts."""
+    x = np.linspace(0.0, 60.0, 121)
+    z = np.where(x < 30.0, 30.0 - 0.3 * x, 21.0 - 0.3 * (x - 30.0) - (x - 30.0) ** 2 / 40.0)
+    exp = StraightRun(Profile(x, z), [20.0, 50.0], [1.0, 2.5], mass=80.0, air_density=1.0)
+    with pytest.raises(LeftSurfaceError, match=r"photocell at x = 50.0 m .*left the surface at t = .*q = (29\.9|30\.0)"):
+        exp.residuals(exp.model(), {"mu": 0.01, "cda": 0.2, "v0": 20.0})
