@@ -17,7 +17,8 @@ DEFAULT_OUTPUT = Path("skisnow-output") / "friction"
 
 def register(subparsers) -> None:
     parser = subparsers.add_parser("friction", help="snow friction and drag area from runs and traverses",
-                                   description=__doc__.split("\n\n")[0])
+                                   description="Snow friction and drag area from photocell times or positions "
+                                               "(seed ch. 2): skisnow friction fit CASE_DIR.")
     sub = parser.add_subparsers(dest="friction_command", metavar="COMMAND")
     fit = sub.add_parser("fit", help="fit mu, CdA and v0 to a straight_run or traverse case")
     fit.add_argument("case_dir", metavar="CASE_DIR", help="case folder (case.toml + CSV files)")
@@ -103,6 +104,12 @@ def run_fit(args) -> int:
     print(f"rms = {fit.rms:.4g} {unit}  (n = {fit.n}; noise sigma = {sigma_text})")
     print("correlation:")
     print(_format_correlation(fit))
+    for name, prof in fit.profiles.items():
+        lo, hi = prof.interval(0.95)
+        verdict = "flat: not identifiable" if prof.is_flat() else "open on one side" if not (
+            abs(lo) < float("inf") and abs(hi) < float("inf")) else "closed"
+        print(f"profile likelihood of {name} over [{prof.values[0]:.4g}, {prof.values[-1]:.4g}]: "
+              f"95 % interval [{lo:.5g}, {hi:.5g}] ({verdict})")
     for note in fit.notes:
         print(f"note: {note}")
     if args.json:

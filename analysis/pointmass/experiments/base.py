@@ -16,7 +16,7 @@ import numpy as np
 
 from ...fitting import FitError, FitResult, Parameter, fit_least_squares, profile_likelihood
 from ..model import PointMassModel
-from ..solvers import ModelDomainError, Trajectory, solve_ode
+from ..solvers import LeftSurfaceError, ModelDomainError, NotReachedError, Trajectory, solve_ode
 
 
 @dataclass
@@ -85,7 +85,20 @@ class PointMassExperiment:
 
     def simulate(self, model: PointMassModel, p, sensitivities: bool = True, rtol: float | None = None
                  ) -> Trajectory:
-        raise NotImplementedError
+        """The trajectory up to the last measured time (experiments measured at times ``self.times``)."""
+        rtol = rtol or self.rtol
+        return solve_ode(model, p, t_end=float(self.times[-1]), sensitivities=sensitivities, rtol=rtol, atol=rtol)
+
+    def trajectory_over_times(self, model, p, sensitivities, rtol, table=None) -> Trajectory:
+        """:meth:`simulate`, with an error naming the first measured time the model does not reach."""
+        traj = self.simulate(model, p, sensitivities, rtol)
+        if traj.stop.reason != "time":
+            i = min(int(np.searchsorted(self.times, traj.stop.t)), len(self.times) - 1)
+            where = f"{table.path}, line {table.line_of(i)}" if table is not None else f"row {i + 1}"
+            error = LeftSurfaceError if traj.stop.reason == "left_surface" else NotReachedError
+            raise error(f"the model gives no position at t = {self.times[i]} s ({where}) with "
+                        f"{model.as_dict(p)}: {traj.stop.describe()}")
+        return traj
 
     def predict(self, model: PointMassModel, p, sensitivities: bool = True, rtol: float | None = None):
         """(prediction, d prediction / dp or None, trajectory); raises ModelDomainError."""

@@ -10,7 +10,6 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry import Track3D
-from ..solvers import LeftSurfaceError, NotReachedError, solve_ode
 from .base import PointMassExperiment
 
 
@@ -49,16 +48,8 @@ class PathRun(PointMassExperiment):
         d = np.linalg.norm(np.diff(self.positions[:n], axis=0), axis=1).sum()
         return float(d / (self.times[n - 1] - self.times[0]))
 
-    def simulate(self, model, p, sensitivities=True, rtol=None):
-        return solve_ode(model, p, t_end=float(self.times[-1]), sensitivities=sensitivities,
-                         rtol=rtol or self.rtol, atol=rtol or self.rtol)
-
     def predict(self, model, p, sensitivities=True, rtol=None):
-        traj = self.simulate(model, p, sensitivities, rtol)
-        if traj.stop.reason != "time":
-            error = LeftSurfaceError if traj.stop.reason == "left_surface" else NotReachedError
-            raise error(f"the model gives no position after t = {traj.stop.t:.4g} s with "
-                                  f"{model.as_dict(p)}: {traj.stop.describe()}")
+        traj = self.trajectory_over_times(model, p, sensitivities, rtol)
         y = traj.state(self.times)
         q, _, sq, _ = traj.split(y)
         r = self.geometry.position(q)

@@ -10,7 +10,6 @@ import numpy as np
 
 from ...cases import Case, CaseError
 from ..geometry import InclinedPlane
-from ..solvers import LeftSurfaceError, NotReachedError, solve_ode
 from .base import PointMassExperiment
 
 
@@ -74,19 +73,8 @@ class Traverse(PointMassExperiment):
         c = np.polyfit(t, s, 2)
         return float(c[1])
 
-    def simulate(self, model, p, sensitivities=True, rtol=None):
-        return solve_ode(model, p, t_end=float(self.times[-1]), sensitivities=sensitivities,
-                         rtol=rtol or self.rtol, atol=rtol or self.rtol)
-
     def predict(self, model, p, sensitivities=True, rtol=None):
-        traj = self.simulate(model, p, sensitivities, rtol)
-        if traj.stop.reason != "time":
-            i = int(np.searchsorted(self.times, traj.stop.t))
-            where = (f"{self.positions_table.path}, line {self.positions_table.line_of(i)}"
-                     if self.positions_table is not None else f"row {i + 1}")
-            error = LeftSurfaceError if traj.stop.reason == "left_surface" else NotReachedError
-            raise error(f"the model gives no position at t = {self.times[i]} s ({where}) with "
-                                  f"{model.as_dict(p)}: {traj.stop.describe()}")
+        traj = self.trajectory_over_times(model, p, sensitivities, rtol, self.positions_table)
         y = traj.state(self.times)
         q, _, sq, _ = traj.split(y)
         return q, (None if sq is None else sq.T), traj
