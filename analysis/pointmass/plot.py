@@ -49,14 +49,18 @@ def plot_fit(fit, path, *, title: str | None = None) -> Path:
             ax_data.plot(exp.positions[:, 0], exp.positions[:, 1], ".", color="C3", ms=3, label="measured")
             ax_data.set_xlabel("x [m]")
             ax_data.set_ylabel("y [m]")
-            r_t, r = t, np.linalg.norm(res.reshape(-1, 3), axis=1)
+            r_t, r = t, None
         ax_res.axhspan(-1e2 * sigma, 1e2 * sigma, color="0.9", label="±1 sigma")
-        ax_res.plot(r_t, 1e2 * r, ".", color="C3", ms=3)
-        if r.size >= 30:
+        if r is None:
+            for k, (axis, color) in enumerate(zip("xyz", ("C3", "C1", "C4"))):
+                ax_res.plot(r_t, 1e2 * res.reshape(-1, 3)[:, k], ".", color=color, ms=3, label=axis)
+        else:
+            ax_res.plot(r_t, 1e2 * r, ".", color="C3", ms=3)
+        if r is not None and r.size >= 30:
             k = max(5, r.size // 30)
             ax_res.plot(r_t[k // 2: r.size - (k - 1) // 2], 1e2 * np.convolve(r, np.ones(k) / k, "valid"),
                         "-", color="k", lw=1.2, label=f"running mean of {k}")
-        ax_res.set_ylabel("measured - model [cm]" if exp.kind == "traverse" else "|measured - model| [cm]")
+        ax_res.set_ylabel("measured - model [cm]")
         ax_speed.plot(grid, y[1], color="C0", label="speed [m/s]")
         ax_speed.set_xlabel("time t [s]")
     ax_res.axhline(0.0, color="0.5", lw=0.8)
