@@ -22,6 +22,7 @@ COMMAND_MODULES = [
     "fmu",
     "material",
     "motion",
+    "friction",
 ]
 
 USER_ERRORS = (ValueError, FileNotFoundError, FileExistsError, KeyError)
