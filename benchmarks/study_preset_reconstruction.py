@@ -12,7 +12,7 @@ and the schuss contact ratio of Tab. 5.4.  The 10 m/s cells and the turn
 contact ratios of Tab. 5.4 are not used: they are the check.
 
 Run:  python benchmarks/study_preset_reconstruction.py A   (about 10 minutes per ski)
-It prints the fitted parameters; copy them into exudyn_models/ski/presets.py.
+It prints the fitted parameters; they are RECONSTRUCTION in exudyn_models/ski/presets.py.
 """
 from __future__ import annotations
 
@@ -23,20 +23,18 @@ import time
 import numpy as np
 from scipy.optimize import least_squares
 
-from exudyn_models.ski import ski_from_summary, stiffness_profile
+from exudyn_models.ski.presets import tab_5_1_ski
 from exudyn_models.snow import ElasticSnow
 from exudyn_models.solvers import SeedBVP
 
-# Tab. 5.2 (r [m], phi [deg], Fz [N], Mx [N m]) and Tab. 5.4 schuss contact ratio
+# Tab. 5.2 (r [m], phi [deg], Fz [N], Mx [N m]) and Tab. 5.4's schuss contact ratio
 TAB = {
     "A": {"fit": [(12.40, 24.28, 808, 24.80), (8.75, 45.13, 1045, 33.86), (6.11, 59.45, 1451, 47.23)],
           "check": [(9.22, 42.58, 1001, 32.35), (5.24, 64.16, 1692, 54.96), (3.92, 71.68, 2348, 75.52)],
-          "schuss": 0.61, "R": 15.80, "mass": 3.8, "peak": 763.0, "mean": 246.0,
-          "tail": 0.100, "shovel": 0.110, "ends": (30.0, 12.0), "d_max": 0.022},
+          "schuss": 0.61},
     "B": {"fit": [(18.27, 12.59, 755, 20.07), (13.56, 32.95, 878, 26.84), (9.47, 49.82, 1142, 35.76)],
           "check": [(16.01, 22.78, 799, 23.47), (10.26, 46.58, 1073, 33.50), (6.44, 62.73, 1609, 50.37)],
-          "schuss": 0.65, "R": 20.90, "mass": 3.7, "peak": 631.0, "mean": 235.0,
-          "tail": 0.088, "shovel": 0.104, "ends": (60.0, 30.0), "d_max": 0.019},
+          "schuss": 0.65},
 }
 NAMES = ["exponent", "plateau", "ends_factor", "camber", "mount_offset", "width_offset"]
 START = [1.5, 0.08, 1.0, 0.003, -0.03, 0.0]
@@ -45,18 +43,7 @@ UPPER = [4.0, 0.2, 3.0, 0.010, 0.04, 0.010]
 
 
 def build(name: str, p):
-    t = TAB[name]
-    exponent, plateau, ends_factor, camber, mount, dw = p
-    L = 1.60
-    D = L ** 2 / (8.0 * t["R"])
-    tail, shovel = t["tail"] + dw, t["shovel"] + dw
-    waist = (tail + shovel - 4.0 * D) / 2.0
-    te, se = (e * ends_factor for e in t["ends"])
-    return ski_from_summary(
-        contact_length=L, length=1.79, tail_width=tail, shovel_width=shovel, waist_width=waist,
-        mass=t["mass"], camber_height=camber, mount_offset=mount,
-        EI=lambda x: stiffness_profile(x, peak=t["peak"], mean=t["mean"], tail_end=te, shovel_end=se,
-                                       plateau=plateau, exponent=exponent))
+    return tab_5_1_ski(name, **dict(zip(NAMES, p)))
 
 
 def evaluate(name: str, p, cells):

@@ -48,3 +48,22 @@ def write_json(path: str | Path, document: Any, *, overwrite: bool = False) -> P
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(_plain(document), indent=2) + "\n", encoding="utf-8")
     return path
+
+
+MANIFEST = ".skisnow-outputs.json"
+
+
+def claim_outputs(folder: str | Path, names: Iterable[str], *, overwrite: bool = False) -> list[Path]:
+    """Paths in ``folder`` for files skisnow is about to write.
+
+    Files that skisnow wrote there before (listed in the folder's manifest) are
+    replaced; any other existing file is refused unless ``overwrite``.
+    """
+    folder = Path(folder)
+    folder.mkdir(parents=True, exist_ok=True)
+    manifest = folder / MANIFEST
+    ours = set(json.loads(manifest.read_text())) if manifest.is_file() else set()
+    paths = [folder / n for n in names]
+    refuse_existing([p for p in paths if p.name not in ours], overwrite)
+    manifest.write_text(json.dumps(sorted(ours | {p.name for p in paths})) + "\n", encoding="utf-8")
+    return paths

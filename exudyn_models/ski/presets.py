@@ -6,6 +6,11 @@ length L = 1.60 m, sidecut D = 20.5 / 15.0 mm, mass 3.8 / 3.7 kg, EI max 763 /
 Fig. 5.6 (geometry) and Fig. 5.7 (EI) are not numeric, so the profiles are
 *reconstructions*: ski A "more waisted, with wider shovel and tail" and "thicker
 than ski B"; EI a bell over the binding plate matching max and mean exactly.
+The free shape parameters (bell exponent and plateau, end stiffness, camber,
+binding position, width) were fitted so that the seed's own linear model
+reproduces Tab. 5.2 at 9 m/s and the schuss contact ratio of Tab. 5.4
+(benchmarks/study_preset_reconstruction.py); the 10 m/s cells and the turn
+contact ratios are then predictions, compared cell by cell in the tests.
 Tab. 5.1 is not consistent with Eq. 5.2: L^2/(8D) gives R = 15.61 / 21.33 m,
 not 15.8 / 20.9 m.  The seed's own computations used R = 15.8 / 20.9 m (Tab.
 5.3's r_hard column is R cos(phi) with them), so the presets keep L = 1.60 m and
@@ -35,28 +40,55 @@ from .ski import Ski
 _RECONSTRUCTED = ("profiles reconstructed from Tab. 5.1 summary values (Fig. 5.6/5.7 are not numeric)",)
 
 
-def _waist_for_radius(radius: float, tail: float, shovel: float, contact_length: float = 1.60) -> float:
-    """Waist width that gives the ski radius R = L^2 / (8 D) with D = (T + S - 2W)/4."""
-    D = contact_length ** 2 / (8.0 * radius)
-    return (tail + shovel - 4.0 * D) / 2.0
+# What Tab. 5.1 and Sec. 5.2 say about skis A and B, and the shape parameters of the
+# reconstruction found by benchmarks/study_preset_reconstruction.py: the seed's own linear
+# model (Eq. 5.8/5.9, SeedBVP) then gives Tab. 5.2's r and Mx at its 9 m/s loads.
+TAB_5_1 = {
+    "A": dict(R=15.80, mass=3.8, EI_max=763.0, EI_mean=246.0, tail=0.100, shovel=0.110,
+              EI_ends=(30.0, 12.0), thickness=(0.022, 0.008)),
+    "B": dict(R=20.90, mass=3.7, EI_max=631.0, EI_mean=235.0, tail=0.088, shovel=0.104,
+              EI_ends=(60.0, 30.0), thickness=(0.019, 0.008)),
+}
+RECONSTRUCTION = {
+    "A": dict(exponent=1.5471, plateau=0.059094, ends_factor=0.5762, camber=0.0045416,
+              mount_offset=-0.11804, width_offset=0.002566),
+    "B": dict(exponent=2.1506, plateau=0.082308, ends_factor=0.44388, camber=0.0060056,
+              mount_offset=-0.11857, width_offset=0.0025008),
+}
+
+
+def tab_5_1_ski(name: str, *, exponent: float, plateau: float, ends_factor: float, camber: float,
+                mount_offset: float, width_offset: float) -> Ski:
+    """Ski A or B of Tab. 5.1 with the given shape of the reconstruction.
+
+    L = 1.60 m, l = 1.79 m, R and mass of Tab. 5.1; widths at tail and shovel
+    (plus ``width_offset`` [m]) with the waist that gives R; EI a bell with the
+    table's max and mean, bell ``exponent`` and ``plateau`` [m] half-width, end
+    values scaled by ``ends_factor``; camber height [m]; the binding at
+    ``mount_offset`` [m] from the middle of the contact length.
+    """
+    t = TAB_5_1[name]
+    L = 1.60
+    D = L ** 2 / (8.0 * t["R"])
+    tail, shovel = t["tail"] + width_offset, t["shovel"] + width_offset
+    tail_end, shovel_end = (e * ends_factor for e in t["EI_ends"])
+    return ski_from_summary(
+        contact_length=L, length=1.79, tail_width=tail, shovel_width=shovel,
+        waist_width=(tail + shovel - 4.0 * D) / 2.0, mass=t["mass"], camber_height=camber,
+        mount_offset=mount_offset,
+        EI=lambda x: stiffness_profile(x, peak=t["EI_max"], mean=t["EI_mean"], tail_end=tail_end,
+                                       shovel_end=shovel_end, plateau=plateau, exponent=exponent),
+        thickness=lambda x: _thickness(x, *t["thickness"]), name=name, notes=_RECONSTRUCTED)
 
 
 def ski_A() -> Ski:
     """Ski A of Tab. 5.1 (reconstructed profiles)."""
-    return ski_from_summary(
-        contact_length=1.60, length=1.79, tail_width=0.100, shovel_width=0.110,
-        waist_width=_waist_for_radius(15.80, 0.100, 0.110),
-        mass=3.8, EI=lambda x: stiffness_profile(x, peak=763.0, mean=246.0, tail_end=30.0, shovel_end=12.0),
-        thickness=lambda x: _thickness(x, 0.022, 0.008), name="A", notes=_RECONSTRUCTED)
+    return tab_5_1_ski("A", **RECONSTRUCTION["A"])
 
 
 def ski_B() -> Ski:
     """Ski B of Tab. 5.1 (reconstructed profiles)."""
-    return ski_from_summary(
-        contact_length=1.60, length=1.79, tail_width=0.088, shovel_width=0.104,
-        waist_width=_waist_for_radius(20.90, 0.088, 0.104),
-        mass=3.7, EI=lambda x: stiffness_profile(x, peak=631.0, mean=235.0, tail_end=60.0, shovel_end=30.0),
-        thickness=lambda x: _thickness(x, 0.019, 0.008), name="B", notes=_RECONSTRUCTED)
+    return tab_5_1_ski("B", **RECONSTRUCTION["B"])
 
 
 def _thickness(x, d_max, d_end):

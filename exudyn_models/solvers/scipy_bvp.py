@@ -192,6 +192,10 @@ class SeedBVP:
 
         Y, p = self._initial(s, Fz, edge_angle, nreg)
         sol = solve_bvp(fun, bc, s, Y, p=p, fun_jac=fun_jac, tol=self.tol, max_nodes=20000)
+        if not sol.success and self._last is not None:      # a poor warm start: try the rigid guess
+            self._last = None
+            Y, p = self._initial(s, Fz, edge_angle, nreg)
+            sol = solve_bvp(fun, bc, s, Y, p=p, fun_jac=fun_jac, tol=self.tol, max_nodes=20000)
         if not sol.success:
             self._last = None
             raise ConvergenceError(f"scipy solve_bvp did not converge (Fz = {Fz} N, edge angle "

@@ -142,7 +142,7 @@ class CarvedTurnSolver:
         if model == "exudyn":
             self.system = SkiSystem(ski, snow, elements=elements, g=g)
         else:
-            self.bvp = SeedBVP(ski, snow, g=g)
+            self.bvp = SeedBVP(ski, snow, g=g, tol=1e-3)
         self._last_q: np.ndarray | None = None
 
     def reset(self) -> None:

@@ -1,0 +1,111 @@
+"""Tab. 5.2-5.4 of the seed, recomputed and set beside the printed values.
+
+All load cases of Sec. 5.3: skis A and B, m = 80 kg, slope 20 deg, k = 6.25e6
+N/m^3, v = 9 and 10 m/s, traverse angles 45, 90, 135 deg and schussing.  For
+every cell the printed value, ours and the difference are kept, so that the
+agreement can be written down cell by cell.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+from typing import TextIO
+
+from analysis.seed_tables import seed_table
+from analysis.turns import turn_radius_hard, turn_radius_soft
+
+from ..ski import preset
+from ..snow import ElasticSnow
+from .carved_turn import CarvedTurnSolver, TurnConditions
+
+MASS, SLOPE_DEG, K = 80.0, 20.0, 6.25e6
+
+
+@dataclass
+class TableReproduction:
+    """One model's Tab. 5.2-5.4: a dict per turn cell and per schuss, with seed values."""
+
+    model: str
+    turns: list[dict] = field(default_factory=list)
+    schuss: list[dict] = field(default_factory=list)
+    seconds: float = 0.0
+
+    def to_dict(self) -> dict:
+        return {"model": self.model, "turns": self.turns, "schuss": self.schuss, "seconds": self.seconds}
+
+    def format(self) -> str:
+        head = (f"Tab. 5.2-5.4 recomputed with the {self.model} model ({self.seconds:.1f} s); "
+                "each cell: ours (seed) difference")
+        lines = [head, "=" * len(head)]
+        lines.append(f"{'cell':<10}{'r [m]':>22}{'phi [deg]':>22}{'Fz [N]':>20}{'Mx [N m]':>22}{'contact':>20}")
+        for c in self.turns:
+            lines.append(
+                f"{c['cell']:<10}" + "".join(
+                    _cell(c[k], c[f"seed_{k}"], fmt) for k, fmt in
+                    (("r", ".2f"), ("phi_deg", ".2f"), ("Fz", ".0f"), ("Mx", ".2f"), ("contact_ratio", ".2f"))))
+        lines.append("")
+        lines.append(f"{'cell':<10}{'r_hard [m]':>22}{'r_soft [m]':>22}{'r_seq [m]':>22}")
+        for c in self.turns:
+            lines.append(f"{c['cell']:<10}" + "".join(
+                _cell(c[k], c[f"seed_{k}"], ".2f") for k in ("r_hard", "r_soft", "r_seq")))
+        lines.append("")
+        for c in self.schuss:
+            lines.append(f"{c['cell']:<10} schuss contact ratio" + _cell(c["contact_ratio"], c["seed_contact_ratio"], ".2f"))
+        return "\n".join(lines)
+
+
+def _cell(ours, seed, fmt) -> str:
+    if ours is None:
+        return f"{'--':>8} ({seed:{fmt}})".rjust(22)
+    diff = (ours - seed) / seed * 100 if fmt != ".2f" or abs(seed) > 1.5 else ours - seed
+    unit = "%" if fmt != ".2f" or abs(seed) > 1.5 else ""
+    return f"{ours:{fmt}} ({seed:{fmt}}) {diff:+.1f}{unit}".rjust(22)
+
+
+def seed_cells() -> list[dict]:
+    """The printed values of every turn cell of Tab. 5.2-5.4, merged."""
+    t52 = {(r["ski"], r["speed_m_s"], r["traverse_deg"]): r for r in seed_table("5.2")}
+    t53 = {(r["ski"], r["speed_m_s"], r["traverse_deg"]): r for r in seed_table("5.3")}
+    t54 = {(r["ski"], r["speed_m_s"], r["load_case"]): r for r in seed_table("5.4")}
+    cells = []
+    for key, r in t52.items():
+        ski, v, beta = key
+        c = t53[key]
+        cells.append({"ski": ski, "speed": v, "traverse_deg": beta, "cell": f"{ski}/{v:g}/{beta:g}",
+                      "seed_r": r["r_m"], "seed_phi_deg": r["phi_deg"], "seed_Fz": r["Fz_N"], "seed_Mx": r["Mx_Nm"],
+                      "seed_L": r["L_N"], "seed_r_hard": c["r_hard_m"], "seed_r_soft": c["r_soft_m"],
+                      "seed_r_seq": c["r_seq_m"],
+                      "seed_contact_ratio": t54[(ski, v, f"{beta:g}")]["contact_ratio"]})
+    return cells
+
+
+def reproduce_tables(model: str = "exudyn", *, progress: TextIO | None = None) -> TableReproduction:
+    """Solve every case of Tab. 5.2-5.4 with ``model`` ('exudyn' or 'seed')."""
+    started = time.perf_counter()
+    out = TableReproduction(model)
+    cells = seed_cells()
+    t54 = {(r["ski"], r["speed_m_s"], r["load_case"]): r for r in seed_table("5.4")}
+    for ski_name in ("A", "B"):
+        ski = preset(ski_name)
+        solver = CarvedTurnSolver(ski, ElasticSnow(K), model=model)
+        schuss = solver.solve(TurnConditions.from_degrees(MASS, 9.0, SLOPE_DEG, None))
+        for v in (9, 10):
+            out.schuss.append({"cell": f"{ski_name}/{v}", "contact_ratio": schuss.running.contact_ratio,
+                               "seed_contact_ratio": t54[(ski_name, float(v), "schuss")]["contact_ratio"]})
+        for cell in (c for c in cells if c["ski"] == ski_name):
+            t0 = time.perf_counter()
+            turn = solver.solve(TurnConditions.from_degrees(MASS, cell["speed"], SLOPE_DEG, cell["traverse_deg"]))
+            run = turn.running
+            cell = dict(cell, r=turn.radius, phi_deg=math.degrees(turn.edge_angle), Fz=turn.Fz, Mx=turn.Mx,
+                        L=turn.lateral, contact_ratio=run.contact_ratio, max_pressure=run.max_pressure,
+                        r_hard=float(turn_radius_hard(ski.sidecut_radius, turn.edge_angle)),
+                        r_soft=float(turn_radius_soft(ski.sidecut_radius, ski.sidecut_depth,
+                                                      run.penetration_depth(), turn.edge_angle)),
+                        r_seq=turn.skiing_equation_radius, seconds=time.perf_counter() - t0)
+            out.turns.append(cell)
+            if progress is not None:
+                print(f"  {model}: {cell['cell']:<9} r = {turn.radius:6.2f} m (seed {cell['seed_r']:.2f})  "
+                      f"[{time.perf_counter() - started:5.1f} s]", file=progress, flush=True)
+    out.seconds = time.perf_counter() - started
+    return out

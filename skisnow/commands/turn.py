@@ -1,0 +1,156 @@
+"""``skisnow turn`` and ``skisnow tables``: the quasi-static carved turn of Sec. 5.2."""
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import sys
+import time
+from pathlib import Path
+
+from ..output import claim_outputs, output_folder
+
+SEED_K = 6.25e6  # N/m^3, the seed's "rather soft snow" (Sec. 5.2)
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "turn", help="one quasi-static carved turn (seed Sec. 5.2): radius, loads, pressure",
+        description="Solve the carved turn of a ski at a speed, slope and traverse angle; print the "
+                    "Tab. 5.2/5.3 row and write the pressure map, edge pressure, projected edge and "
+                    "contact area (Fig. 5.8-5.13).")
+    p.add_argument("--ski", default="A", help="preset (A, B, 4.1-V, ...) or a ski CSV with the ski_load columns")
+    p.add_argument("--speed", type=float, default=9.0, help="speed v [m/s] (default 9)")
+    p.add_argument("--traverse", type=float, default=90.0,
+                   help="traverse angle beta [deg] between ski and the horizontal, 0 < beta <= 180; "
+                        "0 means schussing (default 90)")
+    p.add_argument("--slope", type=float, default=20.0, help="slope inclination alpha [deg] (default 20)")
+    p.add_argument("--mass", type=float, default=80.0, help="skier mass with equipment [kg] (default 80)")
+    p.add_argument("--snow-k", type=float, default=SEED_K, help=f"snow hardness k [N/m^3] (default {SEED_K:g})")
+    p.add_argument("--shear-limit", type=float, default=None,
+                   help="ultimate shear pressure of the snow [Pa] (abstract 6.5: 50e3 to 400e3)")
+    p.add_argument("--model", choices=("exudyn", "seed"), default="exudyn",
+                   help="exudyn: geometrically exact ANCF beam (default); seed: the seed's linear theory")
+    p.add_argument("--elements", type=int, default=32, help="beam elements (exudyn model)")
+    p.add_argument("--json", action="store_true", help="print one JSON object on stdout instead of the table row")
+    p.add_argument("--output", help="folder for the figures (default skisnow-output/turn)")
+    p.add_argument("--no-plots", action="store_true", help="write no figures")
+    p.add_argument("--overwrite", action="store_true", help="replace files skisnow did not write")
+    p.set_defaults(func=run_turn)
+
+    t = subparsers.add_parser(
+        "tables", help="regenerate the seed's Tab. 5.2-5.4 beside the printed values",
+        description="Solve every load case of Tab. 5.2-5.4 (skis A and B, 9 and 10 m/s, beta = 45, 90, "
+                    "135 deg and schussing, m = 80 kg, slope 20 deg, k = 6.25e6 N/m^3) and print them "
+                    "beside the seed's values with the differences.")
+    t.add_argument("--model", choices=("exudyn", "seed", "both"), default="exudyn",
+                   help="which ski model to solve (default exudyn; 'seed' takes about a minute)")
+    t.add_argument("--json", help="write all cells as JSON to this file")
+    t.add_argument("--overwrite", action="store_true", help="replace an existing JSON file")
+    t.set_defaults(func=run_tables)
+
+
+def _ski(spec: str):
+    from exudyn_models.ski import PRESETS, Ski, preset
+
+    path = Path(spec)
+    if spec not in PRESETS and spec.upper() not in PRESETS and (path.suffix.lower() == ".csv" or path.exists()):
+        return Ski.from_csv(path)
+    return preset(spec)
+
+
+def _conditions(args):
+    from exudyn_models.turn import TurnConditions
+
+    if not 0 <= args.traverse <= 180:
+        raise ValueError(f"--traverse must lie in [0, 180] deg (0: schussing), got {args.traverse}")
+    traverse = None if args.traverse == 0 else args.traverse
+    return TurnConditions.from_degrees(args.mass, args.speed, args.slope, traverse)
+
+
+def run_turn(args) -> int:
+    from analysis.turns import NoCarvedTurnError, turn_radius_hard, turn_radius_soft
+    from exudyn_models.snow import ElasticSnow, ShearLimit
+    from exudyn_models.solvers import ConvergenceError
+    from exudyn_models.turn import CarvedTurnSolver
+
+    ski = _ski(args.ski)
+    snow = ElasticSnow(args.snow_k)
+    shear = ShearLimit(args.shear_limit) if args.shear_limit is not None else None
+    conditions = _conditions(args)
+    started = time.perf_counter()
+    solver = CarvedTurnSolver(ski, snow, model=args.model, elements=args.elements, shear_limit=shear,
+                              progress=not args.json)
+    try:
+        turn = solver.solve(conditions)
+    except (NoCarvedTurnError, ConvergenceError) as exc:
+        if args.json:
+            print(json.dumps({"converged": False, "reason": str(exc)}))
+        else:
+            print(f"skisnow: no carved turn: {exc}", file=sys.stderr)
+        return 1
+    out = turn.to_dict()
+    out.update(ski=ski.name, model=args.model, snow_k=args.snow_k, seconds=time.perf_counter() - started)
+    if conditions.traverse is not None:
+        R, D = ski.sidecut_radius, ski.sidecut_depth
+        out["r_hard"] = float(turn_radius_hard(R, turn.edge_angle))
+        out["r_soft"] = float(turn_radius_soft(R, D, turn.running.penetration_depth(), turn.edge_angle))
+    if not args.no_plots:
+        out["figures"] = [str(p) for p in _figures(turn, ski.name, args)]
+    if args.json:
+        print(json.dumps(out, allow_nan=False, default=lambda v: None))
+        return 0
+    print(_row(out))
+    if "figures" in out:
+        print("figures: " + ", ".join(out["figures"]))
+    return 0
+
+
+def _row(d: dict) -> str:
+    beta = "schuss" if d["traverse_deg"] is None else f"beta = {d['traverse_deg']:g} deg"
+    lines = [f"ski {d['ski']}, v = {d['speed']:g} m/s, {beta}, slope {d['slope_deg']:g} deg, m = {d['mass']:g} kg, "
+             f"k = {d['snow_k']:.3g} N/m^3 ({d['model']} model)"]
+    lines.append(f"  L = {d['L']:.0f} N   Fz = T = {d['Fz']:.0f} N   Mx = {d['Mx']:.2f} N m   "
+                 f"phi = {d['phi_deg']:.2f} deg   r = " + ("inf" if d["r"] is None else f"{d['r']:.2f} m"))
+    if d["traverse_deg"] is not None:
+        lines.append(f"  r_seq = {d['r_seq']:.2f} m   r_hard = {d['r_hard']:.2f} m   r_soft = {d['r_soft']:.2f} m"
+                     f"   (penetration depth e = {1e3 * d['penetration_depth']:.1f} mm)")
+    lines.append(f"  contact ratio {d['contact_ratio']:.3f}   max pressure {d['max_pressure'] / 1e3:.0f} kPa "
+                 f"at x = {d['max_pressure_x']:.2f} m   max penetration {1e3 * d['max_penetration']:.1f} mm")
+    if "exceeds_shear_limit" in d:
+        verdict = "EXCEEDS it: the carve breaks out (skidding)" if d["exceeds_shear_limit"] else "holds"
+        lines.append(f"  shear limit {d['shear_limit'] / 1e3:.0f} kPa: {verdict}")
+    return "\n".join(lines)
+
+
+def _figures(turn, ski_name: str, args):
+    from exudyn_models.turn import figures
+
+    folder = output_folder(args.output, "turn")
+    names = ["pressure_map.png", "edge_pressure.png", "projected_edge.png", "contact_area.png"]
+    paths = claim_outputs(folder, names, overwrite=args.overwrite)
+    s = turn.running
+    label = "schuss" if turn.conditions.traverse is None else f"beta {math.degrees(turn.conditions.traverse):g} deg"
+    figures.pressure_map(s, paths[0], f"ski {ski_name}, {label}: pressure, max {s.max_pressure / 1e3:.0f} kPa")
+    figures.edge_pressure([s], [label], paths[1])
+    figures.projected_edge([s], [label], paths[2])
+    figures.contact_area([s], [label], paths[3])
+    return paths
+
+
+def run_tables(args) -> int:
+    from exudyn_models.turn.seed_tables import reproduce_tables
+
+    models = ("exudyn", "seed") if args.model == "both" else (args.model,)
+    if args.json:
+        claim = Path(args.json)
+        if claim.exists() and not args.overwrite:
+            raise FileExistsError(f"{claim} exists; pass --overwrite to replace it")
+    report = {}
+    for model in models:
+        result = reproduce_tables(model, progress=sys.stderr)
+        report[model] = result.to_dict()
+        print(result.format())
+    if args.json:
+        Path(args.json).write_text(json.dumps(report, indent=2, default=lambda v: None) + "\n", encoding="utf-8")
+    return 0
