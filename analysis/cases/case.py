@@ -28,12 +28,13 @@ class TableSpec:
     positive: tuple[str, ...] = ()
     nonnegative: tuple[str, ...] = ()
     required: bool = True
+    nan_ok: tuple[str, ...] = ()
 
     def read(self, path: Path) -> Table:
         return read_table(path, self.columns, optional=self.optional, types=self.types,
                           min_rows=self.min_rows, increasing=self.increasing,
                           strictly_increasing=self.strictly_increasing, group_by=self.group_by,
-                          positive=self.positive, nonnegative=self.nonnegative)
+                          positive=self.positive, nonnegative=self.nonnegative, nan_ok=self.nan_ok)
 
 
 REQUIRED = object()  # marker: a known constant without default
@@ -72,12 +73,16 @@ KINDS: dict[str, KindSpec] = {
         noise=("sigma_xy",),
         positive_known=("sidecut_radius", "contact_length", "sidecut_depth")),
     "dlt": KindSpec(
-        known={},
+        # frame_rate [1/s] (optional): time axis for smoothing, velocities, accelerations
+        known={"frame_rate": None},
+        # NaN image coordinates (a point not digitized) are reported and skipped by analysis.dlt
         data={"control": TableSpec(("id", "X", "Y", "Z"), types={"id": "str"}),
               "images": TableSpec(("frame", "camera", "id", "x", "y"),
-                                  types={"frame": "int", "camera": "str", "id": "str"}),
+                                  types={"frame": "int", "camera": "str", "id": "str"},
+                                  nan_ok=("x", "y")),
               "check": TableSpec(("id", "X", "Y", "Z"), types={"id": "str"}, required=False)},
-        noise=("sigma_px",)),
+        noise=("sigma_px",),
+        positive_known=("frame_rate",)),
     "ski_load": KindSpec(
         known={"edge_deg": REQUIRED},
         data={"ski": TableSpec(("x", "half_width", "thickness", "camber", "EI", "GJ", "line_density"),

@@ -67,6 +67,13 @@ def _parse_float(text: str) -> float:
     return value
 
 
+def _parse_float_or_nan(text: str) -> float:
+    value = float(text)
+    if math.isinf(value):
+        raise ValueError("not a finite number")
+    return value
+
+
 def _parse_int(text: str) -> int:
     value = _parse_float(text)
     if value != int(value):
@@ -85,16 +92,21 @@ def read_table(path: str | Path, columns: Sequence[str], *,
                strictly_increasing: Iterable[str] = (),
                group_by: str | None = None,
                positive: Iterable[str] = (),
-               nonnegative: Iterable[str] = ()) -> Table:
+               nonnegative: Iterable[str] = (),
+               nan_ok: Iterable[str] = ()) -> Table:
     """Read ``path`` and return the required ``columns`` (and present ``optional`` ones).
 
     ``types`` maps a column to ``"float"`` (default), ``"int"`` or ``"str"``.
     ``increasing`` / ``strictly_increasing`` columns must not decrease / must rise
     row by row (within each ``group_by`` group if given).  ``positive`` and
     ``nonnegative`` check signs.  Every violation raises :class:`CaseError`.
+    ``nan_ok`` float columns accept ``nan`` (a value the kind's reader reports
+    and skips itself, e.g. an image point not digitized); infinities and empty
+    cells stay errors.
     """
     path = Path(path)
     types = dict(types or {})
+    nan_ok = set(nan_ok)
     if not path.is_file():
         raise CaseError("file not found", path=path)
     try:
@@ -140,8 +152,9 @@ def read_table(path: str | Path, columns: Sequence[str], *,
             kind = types.get(name, "float")
             if cell == "":
                 raise CaseError("empty cell", path=path, line=lineno, column=name)
+            parse = _parse_float_or_nan if (kind == "float" and name in nan_ok) else _PARSERS[kind]
             try:
-                values[name].append(_PARSERS[kind](cell))
+                values[name].append(parse(cell))
             except ValueError:
                 expected = {"float": "a finite number", "int": "a whole number", "str": "text"}[kind]
                 raise CaseError(f"'{cell}' is not {expected}", path=path, line=lineno, column=name) from None

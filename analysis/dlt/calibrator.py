@@ -1,0 +1,487 @@
+"""Calibrating a whole recording: every frame of every camera in one batched call.
+
+:class:`Calibrator` is configured in its constructor (scikit-learn style) and
+``fit(observations)`` returns a :class:`CalibrationResult`.  The submodels are
+switched by options, each with its "off" default:
+
+- ``method`` "tls" (seed) or "ls"; ``scaling`` "seed", "isotropic" or "none";
+- ``hatze``: the constrained calibration of Eq. 1.2 / 6.3 (Newton, abstract 6.2);
+- ``distortion``: radial k1 (and k2) per camera (diagnosis effect ``lens_distortion``);
+- ``smoothing``: a :class:`~analysis.dlt.smoothing.ParameterSmoothing` of the DLT
+  parameters over time (effect ``camera_motion``);
+- ``exclude``: control point ids not to use (effect ``control_point_error``);
+  their positions are then estimated from the calibrated cameras
+  (``refit_excluded``), so that the residuals cover the same observations as
+  without the exclusion and the surveyed coordinates can be compared.
+
+The result always carries the residual of every control point observation in
+image units (x and y separately) with its features: frame, camera, id, image
+radius from the distortion centre (image units and focal lengths).
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Mapping, Sequence
+
+import numpy as np
+from scipy import stats
+
+from ..fitting import Estimate
+from . import calibrate as cal
+from .distortion import RadialDistortion, pinhole, project_distorted, undistort
+from .issues import Issue, id_list, where
+from .observations import CHECK, CONTROL, Observations, gather, group
+from .reconstruct import reconstruct
+from .refine import Refinement, refine
+from .smoothing import ParameterSmoothing
+
+INTERPOLATED = "interpolated"
+NOT_CONVERGED = "not_converged"
+NO_CONTROL = "too_few_points"
+
+
+@dataclass
+class ResidualTable:
+    """One row per control point (or checkpoint) observation in a calibrated frame.
+
+    ``rx``, ``ry`` measured minus model in image units; ``radius`` distance from
+    the camera's distortion centre (image units), ``radius_norm`` the same in
+    focal lengths; ``used`` whether the point entered the calibration.
+    """
+
+    frame: np.ndarray
+    camera: np.ndarray
+    id: np.ndarray
+    role: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    rx: np.ndarray
+    ry: np.ndarray
+    radius: np.ndarray
+    radius_norm: np.ndarray
+    used: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.frame.size)
+
+    def select(self, keep) -> "ResidualTable":
+        return ResidualTable(**{k: getattr(self, k)[keep] for k in self.__dataclass_fields__})
+
+    @property
+    def control(self) -> "ResidualTable":
+        """Rows of control points (used or excluded); checkpoints left out."""
+        return self.select(self.role == "control")
+
+    def vector(self) -> np.ndarray:
+        """All residual components (x and y separately), image units."""
+        return np.concatenate([self.rx, self.ry])
+
+    def rms(self) -> float:
+        v = self.vector()
+        return float(np.sqrt(np.mean(v ** 2))) if v.size else float("nan")
+
+    def by_id(self) -> dict[str, dict[str, float]]:
+        """RMS residual and number of observations per id (image units)."""
+        out = {}
+        ids = self.id.astype(str)
+        for pid in np.unique(ids):
+            s = ids == pid
+            out[str(pid)] = {"rms_px": float(np.sqrt(np.mean(np.concatenate([self.rx[s], self.ry[s]]) ** 2))),
+                             "n": int(s.sum())}
+        return out
+
+    def columns(self) -> dict[str, list]:
+        return {"frame": self.frame.tolist(), "camera": self.camera.tolist(), "id": self.id.tolist(),
+                "role": self.role.tolist(), "used": [int(u) for u in self.used],
+                "x": self.x.tolist(), "y": self.y.tolist(), "rx": self.rx.tolist(), "ry": self.ry.tolist(),
+                "radius": self.radius.tolist(), "radius_norm": self.radius_norm.tolist()}
+
+
+@dataclass
+class CalibrationResult:
+    """Calibrations of every (frame, camera) slot of a recording.
+
+    ``b`` (G, 11) are the parameters used for reconstruction (after refinement
+    and smoothing; NaN where none), ``status`` (G,) their state,
+    ``linear`` the linear solutions with singular values, condition numbers
+    and Eq. 1.6 bounds.  ``distortion`` maps camera -> k (nk,),
+    ``centres`` camera -> distortion centre; ``parameters`` holds the fitted
+    effect parameters with intervals (``k1[cam]``, ``X[id]`` ...);
+    ``n_parameters`` counts the parameters fitted (effective degrees of
+    freedom when smoothing).
+    """
+
+    frames: np.ndarray
+    camera_codes: np.ndarray
+    cameras: list[str]
+    b: np.ndarray
+    status: np.ndarray
+    linear: cal.Calibrations
+    n_control: np.ndarray
+    control_ids: list[tuple[str, ...]]
+    residuals: ResidualTable
+    issues: list[Issue]
+    parameters: dict[str, Estimate] = field(default_factory=dict)
+    distortion: dict[str, np.ndarray] = field(default_factory=dict)
+    centres: dict[str, np.ndarray] = field(default_factory=dict)
+    refinement: Refinement | None = None
+    smoothing: dict[str, dict] = field(default_factory=dict)
+    excluded_fit: dict[str, dict] = field(default_factory=dict)
+    n_parameters: float = 0.0
+    options: dict = field(default_factory=dict)
+
+    @property
+    def camera(self) -> np.ndarray:
+        return np.array(self.cameras, dtype=object)[self.camera_codes]
+
+    @property
+    def usable(self) -> np.ndarray:
+        return np.all(np.isfinite(self.b), axis=1)
+
+    @property
+    def control_rms_px(self) -> float:
+        """RMS over all x and y residuals of the control points used, image units."""
+        r = self.residuals
+        if r is None:
+            return float("nan")
+        return r.select(r.used & (r.role == "control")).rms()
+
+    @property
+    def rms(self) -> float:
+        """RMS over all control point observations (used and excluded), image units."""
+        return float("nan") if self.residuals is None else self.residuals.control.rms()
+
+    def lookup(self, frames: np.ndarray, camera_codes: np.ndarray) -> np.ndarray:
+        """Parameters (n, 11) for (frame, camera code) pairs; NaN where there is no calibration."""
+        C = len(self.cameras)
+        key_tab = self.frames.astype(np.int64) * C + self.camera_codes
+        key = np.asarray(frames, dtype=np.int64) * C + np.asarray(camera_codes, dtype=np.int64)
+        out = np.full(key.shape + (11,), np.nan)
+        if key_tab.size == 0:
+            return out
+        order = np.argsort(key_tab)
+        sk = key_tab[order]
+        pos = np.clip(np.searchsorted(sk, key), 0, sk.size - 1)
+        hit = sk[pos] == key
+        out[hit] = self.b[order[pos[hit]]]
+        return out
+
+    def undistort(self, xy: np.ndarray, b: np.ndarray, camera_codes: np.ndarray) -> np.ndarray:
+        """Image points without lens distortion (identity when distortion is off)."""
+        if not self.distortion:
+            return xy
+        nk = len(next(iter(self.distortion.values())))
+        k = np.array([self.distortion.get(c, np.zeros(nk)) for c in self.cameras])[camera_codes]
+        cen = np.array([self.centres[c] for c in self.cameras])[camera_codes]
+        out = undistort(xy[:, None, :], b, k, cen)[:, 0, :]
+        return np.where(np.isfinite(out), out, xy)
+
+    def suspect_points(self, threshold: float = 3.0) -> list[dict]:
+        """Control ids whose residual RMS exceeds ``threshold`` times the median over ids."""
+        per = self.residuals.control.by_id()
+        if not per:
+            return []
+        med = float(np.median([v["rms_px"] for v in per.values()]))
+        out = [{"id": k, **v, "ratio": v["rms_px"] / med if med > 0 else math.inf}
+               for k, v in per.items() if med > 0 and v["rms_px"] > threshold * med]
+        return sorted(out, key=lambda d: -d["ratio"])
+
+    def table(self) -> dict[str, list]:
+        """One row per (frame, camera): b1..b11, status and the linear diagnostics."""
+        lin = self.linear
+        cols: dict[str, list] = {"frame": self.frames.tolist(), "camera": self.camera.tolist(),
+                                 "status": self.status.tolist(), "n_points": self.n_control.tolist()}
+        for j in range(11):
+            cols[f"b{j + 1}"] = self.b[:, j].tolist()
+        cols["condition"] = lin.condition.tolist()
+        cols["rho"] = lin.rho.tolist()
+        cols["tls_bound_coefficient"] = lin.bound_coefficient.tolist()
+        cols["tls_error_bound"] = lin.error_bound.tolist()
+        r = self.residuals
+        rms = np.full(self.frames.size, np.nan)
+        key_tab = {(int(f), str(c)): i for i, (f, c) in enumerate(zip(self.frames, self.camera))}
+        sums = np.zeros(self.frames.size)
+        counts = np.zeros(self.frames.size)
+        sel = r.used & (r.role == "control")
+        for f, c, rx, ry in zip(r.frame[sel], r.camera[sel], r.rx[sel], r.ry[sel]):
+            i = key_tab[(int(f), str(c))]
+            sums[i] += rx * rx + ry * ry
+            counts[i] += 2
+        rms = np.where(counts > 0, np.sqrt(sums / np.maximum(counts, 1)), np.nan)
+        cols["rms_px"] = rms.tolist()
+        return cols
+
+
+class Calibrator:
+    """Calibration of a recording (Eq. 1.3 per frame and camera, options as in the module docstring).
+
+    ``centres``: distortion centre per camera (image units); default the middle
+    of the range of that camera's image coordinates.  ``frame_rate`` [1/s]
+    sets the time axis of the smoothing (frames when None).
+    """
+
+    def __init__(self, *, method: str = "tls", scaling: str = "seed", min_points: int = cal.MIN_POINTS,
+                 exclude: Sequence[str] = (), refit_excluded: bool = True,
+                 distortion: RadialDistortion | str | None = None,
+                 centres: Mapping[str, Sequence[float]] | None = None, hatze: bool = False,
+                 smoothing: ParameterSmoothing | None = None, sigma_px: float | None = None,
+                 frame_rate: float | None = None):
+        if method not in cal.METHODS:
+            raise ValueError(f"calibration method must be one of {cal.METHODS}, got {method!r}")
+        if min_points < cal.MIN_POINTS:
+            raise ValueError(f"min_points must be at least {cal.MIN_POINTS} (11 parameters), got {min_points}")
+        self.method, self.scaling, self.min_points = method, scaling, int(min_points)
+        self.exclude = tuple(exclude)
+        self.refit_excluded = refit_excluded
+        self.distortion = RadialDistortion(distortion) if isinstance(distortion, str) else distortion
+        self.centres = {k: np.asarray(v, dtype=float) for k, v in (centres or {}).items()}
+        self.hatze = hatze
+        self.smoothing = smoothing
+        self.sigma_px = sigma_px
+        self.frame_rate = frame_rate
+
+    def options(self) -> dict:
+        return {"method": self.method, "scaling": self.scaling, "min_points": self.min_points,
+                "exclude": list(self.exclude), "hatze": self.hatze,
+                "distortion": None if self.distortion is None else self.distortion.terms,
+                "smoothing": None if self.smoothing is None else
+                {"lam": self.smoothing.lam, "p": self.smoothing.p, "degree": self.smoothing.degree,
+                 "outlier_threshold": self.smoothing.outlier_threshold}}
+
+    # -- the steps ----------------------------------------------------------------------
+    def fit(self, obs: Observations) -> CalibrationResult:
+        issues: list[Issue] = []
+        C = len(obs.cameras)
+        excluded = set(self.exclude)
+        unknown = sorted(i for i in excluded if i not in obs.ids or obs.role[obs.ids.index(i)] != CONTROL)
+        if unknown:
+            issues.append(Issue("excluded", f"excluded id(s) {id_list(unknown)} are not control points; ignored",
+                                ids=tuple(unknown)))
+        excl_codes = obs.id_codes(sorted(excluded - set(unknown)))
+        role = obs.role[obs.point]
+        survey = np.isin(role, (CONTROL, CHECK))
+        use_row = (role == CONTROL) & ~np.isin(obs.point, excl_codes)
+
+        # one slot per (frame, camera) that has any observation
+        slot_key = obs.frame.astype(np.int64) * C + obs.camera
+        keys, index = group(slot_key, min_width=1)
+        frames, cams = keys // C, (keys % C).astype(int)
+        valid = index >= 0
+        XYZ = gather(obs.XYZ[obs.point], index)
+        xy = gather(obs.xy, index)
+        mask = valid & gather(use_row, index) & np.all(np.isfinite(XYZ), axis=-1)
+        lin = cal.calibrate(XYZ, xy, mask, method=self.method, scaling=self.scaling,
+                            sigma_px=self.sigma_px, min_points=self.min_points)
+        status = lin.status.copy()
+        b = lin.b.copy()
+        residuals = lin.residuals
+        ids_of = [tuple(obs.ids[obs.point[i]] for i in index[g][mask[g]]) for g in range(keys.size)]
+        issues += self._linear_issues(obs, lin, frames, cams, ids_of, XYZ, mask)
+
+        centres = self._centres(obs)
+        result = CalibrationResult(frames=frames, camera_codes=cams, cameras=list(obs.cameras), b=b,
+                                   status=status, linear=lin, n_control=lin.n_points[:keys.size],
+                                   control_ids=ids_of, residuals=None, issues=issues,
+                                   options=self.options())
+        nk = 0 if self.distortion is None else self.distortion.n
+        n_par = float(np.sum(lin.usable) * 11)
+        if nk or self.hatze:
+            cen = np.array([centres[c] for c in obs.cameras]) if nk else None
+            ref = refine(lin, XYZ, xy, constraint=self.hatze, n_distortion=nk, groups=cams,
+                         centres=cen, sigma_px=self.sigma_px)
+            bad = lin.usable & ~ref.converged
+            for g in np.flatnonzero(bad):
+                issues.append(Issue(NOT_CONVERGED, f"{where(int(frames[g]), obs.cameras[cams[g]])}: the "
+                                    f"{'Hatze-constrained ' if self.hatze else ''}nonlinear calibration did not "
+                                    f"converge; no parameters for this frame", int(frames[g]),
+                                    obs.cameras[cams[g]], ids_of[g]))
+            status = np.where(bad, NOT_CONVERGED, status)
+            b = ref.b
+            residuals = ref.residuals
+            result.refinement = ref
+            n_par = float(ref.n_parameters)
+            if nk:
+                result.distortion = {c: ref.k[j] for j, c in enumerate(obs.cameras)}
+                result.centres = {c: centres[c] for c in obs.cameras}
+                result.parameters.update(self._k_estimates(ref, obs.cameras, self.distortion))
+
+        if self.smoothing is not None:
+            b, status, n_smooth = self._smooth(obs, frames, cams, b, status, issues, result)
+            n_par = n_smooth + (len(obs.cameras) * nk)
+            residuals = None
+        result.b, result.status = b, status
+        if residuals is None:
+            residuals = self._residuals(XYZ, xy, b, cams, result, obs)
+        result.residuals = self._residual_table(obs, index, valid, survey, use_row, residuals, frames,
+                                                cams, b, XYZ, xy, centres)
+        if excl_codes.size and self.refit_excluded:
+            n_par += self._refit_excluded(obs, excl_codes, result)
+        result.n_parameters = n_par
+        result.issues = issues
+        return result
+
+    def _centres(self, obs: Observations) -> dict[str, np.ndarray]:
+        out = {}
+        for j, c in enumerate(obs.cameras):
+            if c in self.centres:
+                out[c] = self.centres[c]
+                continue
+            xy = obs.xy[(obs.camera == j) & np.all(np.isfinite(obs.xy), axis=1)]
+            out[c] = 0.5 * (xy.min(axis=0) + xy.max(axis=0)) if xy.size else np.zeros(2)
+        return out
+
+    def _linear_issues(self, obs, lin, frames, cams, ids_of, XYZ, mask) -> list[Issue]:
+        issues = []
+        for g in np.flatnonzero(~lin.usable):
+            f, c, ids = int(frames[g]), obs.cameras[cams[g]], ids_of[g]
+            st = lin.status[g]
+            if st == cal.TOO_FEW:
+                n = len(ids)
+                what = "no control points" if n == 0 else f"only {n} control point{'s' if n > 1 else ''} ({id_list(ids)})"
+                msg = f"{where(f, c)}: {what}; at least {self.min_points} are needed, this frame is not calibrated"
+                issues.append(Issue("too_few_control_points", msg, f, c, ids))
+            else:
+                hints = cal.geometry_hints(XYZ[g][mask[g]], ids)
+                msg = (f"{where(f, c)}: the control points {id_list(ids)} give a degenerate system "
+                       f"(condition number {lin.condition[g]:.3g}, data error / singular gap "
+                       f"rho = {lin.rho[g]:.3g} >= 1)"
+                       + (f": {'; '.join(hints)}" if hints else "") + "; this frame is not calibrated")
+                issues.append(Issue("degenerate", msg, f, c, ids))
+        for g in np.flatnonzero(lin.status == cal.ILL_CONDITIONED):
+            f, c, ids = int(frames[g]), obs.cameras[cams[g]], ids_of[g]
+            msg = (f"{where(f, c)}: nearly degenerate control points {id_list(ids)} "
+                   f"(condition number {lin.condition[g]:.3g}, rho = {lin.rho[g]:.3g} beyond the 1/6 "
+                   f"of Eq. 1.6); calibrated, but the result may be poor")
+            issues.append(Issue("ill_conditioned", msg, f, c, ids))
+        return issues
+
+    @staticmethod
+    def _k_estimates(ref: Refinement, cameras, spec: RadialDistortion) -> dict[str, Estimate]:
+        dof = ref.n_observations - ref.n_parameters
+        q95 = stats.t.ppf(0.975, dof) if dof > 0 else math.inf
+        q90 = stats.t.ppf(0.95, dof) if dof > 0 else math.inf
+        out = {}
+        for j, c in enumerate(cameras):
+            for q, name in enumerate(spec.names):
+                v = float(ref.k[j, q])
+                se = float(np.sqrt(ref.k_covariance[j, q, q])) if np.isfinite(ref.k_covariance[j, q, q]) else math.inf
+                out[f"{name}[{c}]"] = Estimate(v, se, (v - q90 * se, v + q90 * se), (v - q95 * se, v + q95 * se),
+                                               unit="", identifiable=bool(np.isfinite(se) and se < 1.0))
+        return out
+
+    def _smooth(self, obs, frames, cams, b, status, issues, result):
+        rate = self.frame_rate or 1.0
+        out_b = b.copy()
+        out_status = status.copy()
+        edf_total = 0.0
+        for j, c in enumerate(obs.cameras):
+            s = np.flatnonzero(cams == j)
+            t = frames[s] / rate
+            series = self.smoothing.smooth(t, b[s], t)
+            if not series.fitted:
+                issues.append(Issue("outside_smoothing", f"camera {c}: only {int(np.sum(np.isfinite(b[s, 0])))} "
+                                    f"calibrated frames, fewer than {self.smoothing.min_frames}; its parameters "
+                                    "are not smoothed", camera=c))
+                edf_total += 11 * float(np.sum(np.isfinite(b[s, 0])))
+                continue
+            edf_total += float(np.sum(series.edf))
+            filled = np.all(np.isfinite(series.values), axis=1)
+            newly = filled & ~np.all(np.isfinite(b[s]), axis=1)
+            out_b[s] = series.values
+            out_status[s[newly]] = INTERPOLATED
+            lost = ~filled
+            for g in s[lost]:
+                issues.append(Issue("outside_smoothing", f"{where(int(frames[g]), c)}: outside the calibrated "
+                                    "frames of this camera; the smoothed parameters are not extrapolated",
+                                    int(frames[g]), c))
+            for tt in series.outliers:
+                f = int(round(tt * rate))
+                issues.append(Issue("outlier_frame", f"{where(f, c)}: DLT parameters far from the smooth "
+                                    "course of the camera; dropped and interpolated", f, c))
+            result.smoothing[c] = {"lam": series.lam.tolist(), "edf": series.edf.tolist(),
+                                   "outlier_frames": [int(round(tt * rate)) for tt in series.outliers]}
+        return out_b, out_status, edf_total
+
+    def _residuals(self, XYZ, xy, b, cams, result, obs):
+        k = None
+        cen = None
+        if result.distortion:
+            k = np.array([result.distortion[c] for c in obs.cameras])[cams]
+            cen = np.array([result.centres[c] for c in obs.cameras])[cams]
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return xy - project_distorted(b, XYZ, k, cen)
+
+    def _residual_table(self, obs, index, valid, survey, use_row, residuals, frames, cams, b, XYZ, xy,
+                        centres) -> ResidualTable:
+        usable = np.all(np.isfinite(b), axis=1)
+        g, p = np.nonzero(valid & gather(survey, index, fill=False) & usable[:, None])
+        rows = index[g, p]
+        res = residuals[g, p]
+        keep = np.all(np.isfinite(res), axis=1)
+        g, p, rows, res = g[keep], p[keep], rows[keep], res[keep]
+        cen = np.array([centres[c] for c in obs.cameras])[cams[g]]
+        d = obs.xy[rows] - cen
+        radius = np.hypot(d[:, 0], d[:, 1])
+        with np.errstate(invalid="ignore"):
+            _, _, fx, fy, _ = pinhole(b[g])
+            f = np.sqrt(np.abs(fx * fy))
+        role = np.where(obs.role[obs.point[rows]] == CONTROL, "control", "check").astype(object)
+        return ResidualTable(frame=frames[g], camera=np.array(obs.cameras, dtype=object)[cams[g]],
+                             id=np.array(obs.ids, dtype=object)[obs.point[rows]], role=role,
+                             x=obs.xy[rows, 0], y=obs.xy[rows, 1], rx=res[:, 0], ry=res[:, 1],
+                             radius=radius, radius_norm=radius / f, used=use_row[rows])
+
+    def _refit_excluded(self, obs, codes, result) -> float:
+        """Estimate the positions of excluded control points from all their observations."""
+        rows = np.flatnonzero(np.isin(obs.point, codes) & np.all(np.isfinite(obs.xy), axis=1))
+        bq = result.lookup(obs.frame[rows], obs.camera[rows])
+        ok = np.all(np.isfinite(bq), axis=1)
+        rows, bq = rows[ok], bq[ok]
+        if rows.size == 0:
+            return 0.0
+        xyu = result.undistort(obs.xy[rows], bq, obs.camera[rows])
+        pid, index = group(obs.point[rows])
+        B = gather(bq, index)
+        XY = gather(xyu, index)
+        rec = reconstruct(B, XY, index >= 0, origin=np.nanmean(obs.XYZ[obs.role == CONTROL], axis=0), refine=2)
+        r = result.residuals
+        sigma = self.sigma_px or (result.control_rms_px if np.isfinite(result.control_rms_px) else 1.0)
+        n_par = 0.0
+        for i, code in enumerate(pid):
+            name = obs.ids[code]
+            if rec.status[i] != "ok":
+                result.issues.append(Issue("not_reconstructed", f"excluded control point {name}: seen in fewer "
+                                           "than two calibrated views, its position cannot be estimated",
+                                           ids=(name,)))
+                continue
+            X = rec.XYZ[i]
+            se = sigma * rec.dop[i]
+            q = stats.norm.ppf(0.975)
+            q9 = stats.norm.ppf(0.95)
+            for a, axis in enumerate("XYZ"):
+                result.parameters[f"{axis}[{name}]"] = Estimate(float(X[a]), float(se[a]),
+                                                                (X[a] - q9 * se[a], X[a] + q9 * se[a]),
+                                                                (X[a] - q * se[a], X[a] + q * se[a]), unit="m")
+            surveyed = obs.XYZ[code]
+            ctrl = np.flatnonzero(obs.role == CONTROL)
+            dists = np.linalg.norm(obs.XYZ[ctrl] - X, axis=1)
+            nearest = obs.ids[ctrl[np.argmin(dists)]]
+            result.excluded_fit[name] = {"fitted": X.tolist(), "surveyed": surveyed.tolist(),
+                                         "difference_m": float(np.linalg.norm(X - surveyed)),
+                                         "nearest_control_id": nearest,
+                                         "nearest_distance_m": float(np.min(dists))}
+            # residuals of this point's observations against its fitted position
+            sel = (r.id.astype(str) == name)
+            if sel.any():
+                keyset = {(int(f), str(c)): j for j, (f, c) in enumerate(zip(result.frames, result.camera))}
+                gi = np.array([keyset[(int(f), str(c))] for f, c in zip(r.frame[sel], r.camera[sel])])
+                k = cen = None
+                if result.distortion:
+                    k = np.array([result.distortion[c] for c in result.cameras])[result.camera_codes[gi]]
+                    cen = np.array([result.centres[c] for c in result.cameras])[result.camera_codes[gi]]
+                pred = project_distorted(result.b[gi], np.broadcast_to(X, (gi.size, 1, 3)), k, cen)[:, 0]
+                r.rx[sel] = r.x[sel] - pred[:, 0]
+                r.ry[sel] = r.y[sel] - pred[:, 1]
+            n_par += 3.0
+        return n_par
