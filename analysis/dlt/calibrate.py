@@ -24,7 +24,9 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .model import project
+from scipy.stats import chi2
+
+from .model import denominator, project
 from .scaling import Scaling
 
 MIN_POINTS = 6
@@ -131,10 +133,12 @@ def calibrate(XYZ: np.ndarray, xy: np.ndarray, mask: np.ndarray | None = None, *
     ``"ill_conditioned"`` (values kept, flagged) when rho >= ``rho_warn``.
     eps is the Frobenius norm of the expected perturbation of the scaled
     ``[A | r]`` by image noise of standard deviation ``sigma_px``; when that is
-    unknown the noise is estimated per calibration from sigma_12 and from the
-    reprojection residuals (the larger), and the median over the batch is used
-    where it is larger (a spurious exact fit of a degenerate system has
-    sigma_12 = 0 but huge reprojection residuals).
+    unknown, the noise level is the lower quartile over the batch of the
+    per-calibration estimates from sigma_12 (a noise level, not each frame's
+    misfit: a wrongly surveyed control point must show in the residuals, not
+    as degeneracy).  A solution whose left 3 x 3 is singular describes no
+    camera (the spurious exact fit of a degenerate system) and is degenerate
+    too.
     """
     if method not in METHODS:
         raise ValueError(f"calibration method must be one of {METHODS}, got {method!r}")
@@ -183,25 +187,40 @@ def calibrate(XYZ: np.ndarray, xy: np.ndarray, mask: np.ndarray | None = None, *
         rnorm = np.linalg.norm(r, axis=1)
         K = (9.0 * s1 / (s11 - s12)) * (1.0 / (1.0 - s12 / sA11)) * (1.0 / (rnorm - s12))
         K = np.where((s11 > s12) & (sA11 > s12) & (rnorm > s12), K, np.inf)
-        res_s = xs - project(b_s, Xs)
-        rms_s = np.sqrt(np.sum(np.where(mask[..., None], res_s ** 2, 0.0), axis=(1, 2)) / m_rows)
-        own = np.maximum(s12 / np.sqrt(dof * row_weight / m_rows), rms_s * np.sqrt(m_rows / dof))
-        own = np.where(np.isfinite(own), own, np.inf)
+        # first order: sigma_12^2 = |dC v|^2 (m - 11) / m with dC v = -c w_i dx_i per row, where
+        # v = c (b', -1) is the unit null vector and w_i the denominator of Eq. 1.1 at point i
+        c_v = 1.0 / np.sqrt(1.0 + np.sum(b_s ** 2, axis=1))
+        w_i = np.where(mask, denominator(b_s, Xs), 0.0)
+        own = s12 / (c_v * np.sqrt(2.0 * np.sum(w_i ** 2, axis=1) * dof / m_rows))   # noise, scaled units
+        own = np.where(np.isfinite(own), own, np.nan)
         if sigma_px is not None:
-            floor = sigma_px / sc.half_range
+            sigma_s = np.full(N, float(sigma_px)) / sc.half_range
         else:
+            # a noise level, not the misfit of each frame: the lower quartile over the batch, corrected
+            # for the chi distribution (a wrong control point inflates its frames' sigma_12, a
+            # spurious exact fit deflates it)
             ok_rows = (n_points >= min_points) & np.isfinite(own)
-            floor = np.median(own[ok_rows] * sc.half_range[ok_rows]) / sc.half_range if np.any(ok_rows) else 0.0
-        sigma_s = np.maximum(own, floor)
+            if np.sum(ok_rows) >= 4:
+                d = float(np.median(dof[ok_rows]))
+                level = np.quantile(own[ok_rows] * sc.half_range[ok_rows], 0.25) / np.sqrt(chi2.ppf(0.25, d) / d)
+                sigma_s = level / sc.half_range
+            else:
+                sigma_s = np.where(np.isfinite(own), own, 0.0)
         eps = sigma_s * np.sqrt(2.0 * row_weight)
         error_bound = K * eps
         gap = sA11 - s12
         rho = np.where(gap > 0, eps / gap, np.inf)
         bound_valid = rho < 1.0 / 6.0
+        # the solution must describe a camera: its left 3 x 3 is regular (a degenerate system's TLS
+        # solution can be a rank-one "camera" that maps every point to one image point)
+        M = np.stack([b_s[:, 0:3], b_s[:, 4:7], b_s[:, 8:11]], axis=1)
+        camera_like = np.abs(np.linalg.det(np.where(np.isfinite(M), M, 0.0))) / np.prod(
+            np.linalg.norm(M, axis=2), axis=1)
 
     status = np.full(N, OK, dtype=object)
     status[rho >= rho_warn] = ILL_CONDITIONED
-    degenerate = (sA11 <= rcond * sA1) | (rho >= rho_degenerate) | ~np.all(np.isfinite(b_s), axis=1)
+    degenerate = ((sA11 <= rcond * sA1) | (rho >= rho_degenerate) | ~(camera_like > 1e-3)
+                  | ~np.all(np.isfinite(b_s), axis=1))
     status[degenerate] = DEGENERATE
     status[n_points < min_points] = TOO_FEW
     usable = np.isin(status, USABLE)

@@ -82,13 +82,14 @@ class ResidualTable:
         return float(np.sqrt(np.mean(v ** 2))) if v.size else float("nan")
 
     def by_id(self) -> dict[str, dict[str, float]]:
-        """RMS residual and number of observations per id (image units)."""
+        """RMS and median length of the residual, and the number of observations, per id (image units)."""
         out = {}
         ids = self.id.astype(str)
+        mag = np.hypot(self.rx, self.ry)
         for pid in np.unique(ids):
             s = ids == pid
             out[str(pid)] = {"rms_px": float(np.sqrt(np.mean(np.concatenate([self.rx[s], self.ry[s]]) ** 2))),
-                             "n": int(s.sum())}
+                             "median_px": float(np.median(mag[s])), "n": int(s.sum())}
         return out
 
     def columns(self) -> dict[str, list]:
@@ -178,13 +179,19 @@ class CalibrationResult:
         return np.where(np.isfinite(out), out, xy)
 
     def suspect_points(self, threshold: float = 3.0) -> list[dict]:
-        """Control ids whose residual RMS exceeds ``threshold`` times the median over ids."""
+        """Control ids whose median residual length exceeds ``threshold`` times the median over ids.
+
+        Medians, so that a few frames spoilt by the wrong point do not make their other points
+        suspect (least squares spreads a wrong point's error over its frame).
+        """
+        if self.residuals is None:
+            return []
         per = self.residuals.control.by_id()
         if not per:
             return []
-        med = float(np.median([v["rms_px"] for v in per.values()]))
-        out = [{"id": k, **v, "ratio": v["rms_px"] / med if med > 0 else math.inf}
-               for k, v in per.items() if med > 0 and v["rms_px"] > threshold * med]
+        med = float(np.median([v["median_px"] for v in per.values()]))
+        out = [{"id": k, **v, "ratio": v["median_px"] / med if med > 0 else math.inf}
+               for k, v in per.items() if med > 0 and v["median_px"] > threshold * med]
         return sorted(out, key=lambda d: -d["ratio"])
 
     def table(self) -> dict[str, list]:
@@ -216,8 +223,8 @@ class CalibrationResult:
 class Calibrator:
     """Calibration of a recording (Eq. 1.3 per frame and camera, options as in the module docstring).
 
-    ``centres``: distortion centre per camera (image units); default the middle
-    of the range of that camera's image coordinates.  ``frame_rate`` [1/s]
+    ``centres``: distortion centre per camera (image units); default the median
+    principal point of the camera's linear calibrations.  ``frame_rate`` [1/s]
     sets the time axis of the smoothing (frames when None).
     """
 
@@ -279,7 +286,7 @@ class Calibrator:
         ids_of = [tuple(obs.ids[obs.point[i]] for i in index[g][mask[g]]) for g in range(keys.size)]
         issues += self._linear_issues(obs, lin, frames, cams, ids_of, XYZ, mask)
 
-        centres = self._centres(obs)
+        centres = self._centres(obs, lin.b, cams)
         result = CalibrationResult(frames=frames, camera_codes=cams, cameras=list(obs.cameras), b=b,
                                    status=status, linear=lin, n_control=lin.n_points[:keys.size],
                                    control_ids=ids_of, residuals=None, issues=issues,
@@ -307,7 +314,7 @@ class Calibrator:
                 result.parameters.update(self._k_estimates(ref, obs.cameras, self.distortion))
 
         if self.smoothing is not None:
-            b, status, n_smooth = self._smooth(obs, frames, cams, b, status, issues, result)
+            b, status, n_smooth = self._smooth(obs, frames, cams, b, status, issues, result, XYZ, xy, mask)
             n_par = n_smooth + (len(obs.cameras) * nk)
             residuals = None
         result.b, result.status = b, status
@@ -321,11 +328,18 @@ class Calibrator:
         result.issues = issues
         return result
 
-    def _centres(self, obs: Observations) -> dict[str, np.ndarray]:
+    def _centres(self, obs: Observations, b_lin: np.ndarray, cams: np.ndarray) -> dict[str, np.ndarray]:
+        """Distortion centre per camera: given, else the median principal point of its linear
+        calibrations (else the middle of its image points)."""
         out = {}
         for j, c in enumerate(obs.cameras):
             if c in self.centres:
                 out[c] = self.centres[c]
+                continue
+            b = b_lin[(cams == j) & np.all(np.isfinite(b_lin), axis=1)]
+            if len(b):
+                u0, v0, *_ = pinhole(b)
+                out[c] = np.array([np.median(u0), np.median(v0)])
                 continue
             xy = obs.xy[(obs.camera == j) & np.all(np.isfinite(obs.xy), axis=1)]
             out[c] = 0.5 * (xy.min(axis=0) + xy.max(axis=0)) if xy.size else np.zeros(2)
@@ -370,15 +384,17 @@ class Calibrator:
                                                unit="", identifiable=bool(np.isfinite(se) and se < 1.0))
         return out
 
-    def _smooth(self, obs, frames, cams, b, status, issues, result):
+    def _smooth(self, obs, frames, cams, b, status, issues, result, XYZ, xy, mask):
         rate = self.frame_rate or 1.0
+        ctrl = obs.XYZ[obs.role == CONTROL]
+        origin = np.nanmean(ctrl, axis=0) if ctrl.size else np.zeros(3)
         out_b = b.copy()
         out_status = status.copy()
         edf_total = 0.0
         for j, c in enumerate(obs.cameras):
             s = np.flatnonzero(cams == j)
             t = frames[s] / rate
-            series = self.smoothing.smooth(t, b[s], t)
+            series = self.smoothing.smooth(t, b[s], t, origin=origin, control=(XYZ[s], xy[s], mask[s]))
             if not series.fitted:
                 issues.append(Issue("outside_smoothing", f"camera {c}: only {int(np.sum(np.isfinite(b[s, 0])))} "
                                     f"calibrated frames, fewer than {self.smoothing.min_frames}; its parameters "

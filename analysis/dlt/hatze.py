@@ -60,7 +60,7 @@ def hessian(b: np.ndarray) -> np.ndarray:
     I = np.eye(3)
     H = np.zeros(np.shape(b)[:-1] + (11, 11))
     s1, s2, s3 = slice(0, 3), slice(4, 7), slice(8, 11)
-    H[..., s1, s2] = dot(m3, m3) * I
+    H[..., s1, s2] = dot(m3, m3) * I - outer(m3, m3)
     H[..., s1, s3] = 2 * outer(m2, m3) - outer(m3, m2) - dot(m2, m3) * I
     H[..., s2, s3] = 2 * outer(m1, m3) - outer(m3, m1) - dot(m1, m3) * I
     H[..., s3, s3] = 2 * dot(m1, m2) * I - outer(m1, m2) - outer(m2, m1)

@@ -273,7 +273,7 @@ def make_recording(field_: Field | None = None, *, cameras: Sequence[CameraSpec]
                    check_ids: Sequence[str] = (), noise_px: float = 0.5,
                    control_noise_px: float | None = None,
                    distortion: dict[str, Sequence[float]] | None = None, shake_deg: float = 0.0,
-                   margin: float = 0.02, seed: int = 0) -> SyntheticRecording:
+                   margin: float = 0.02, selection: str = "spread", seed: int = 0) -> SyntheticRecording:
     """Film a skier on ``field_`` (default :func:`grid_field`) with ``cameras``.
 
     Per frame and camera the ``n_control`` visible control points nearest to the
@@ -281,7 +281,11 @@ def make_recording(field_: Field | None = None, *, cameras: Sequence[CameraSpec]
     with Gaussian noise of ``noise_px`` image units (``control_noise_px`` for the
     control points, default the same).  ``distortion`` maps camera names to
     (k1[, k2]); ``shake_deg`` adds random (non-smooth) pan/tilt jitter.
+    ``selection`` "nearest": the points nearest to the skier; "spread": of the
+    ten nearest, those spread widest over the image (farthest-point order).
     """
+    if selection not in ("nearest", "spread"):
+        raise ValueError(f"selection must be 'nearest' or 'spread', got {selection!r}")
     rng = np.random.default_rng(seed)
     field_ = field_ or grid_field()
     cameras = list(cameras or two_cameras())
@@ -338,6 +342,8 @@ def make_recording(field_: Field | None = None, *, cameras: Sequence[CameraSpec]
         chosen = np.zeros_like(vis_c)
         for f in range(n_frames):
             order = [j for j in np.argsort(dist_img[f]) if np.isfinite(dist_img[f, j])]
+            if selection == "spread":
+                order = _spread(clean_c[f], order[:max(10, n_control)]) + order[max(10, n_control):]
             chosen[f, choose_control_points(field_.XYZ[ctrl_idx], order, n_control)] = True
         f_i, p_i = np.nonzero(chosen)
         _emit(rows, frames[f_i], spec.name, [control_ids[j] for j in p_i], uv_c[f_i, p_i])
@@ -359,6 +365,18 @@ def make_recording(field_: Field | None = None, *, cameras: Sequence[CameraSpec]
                               landmark_ids=lm_ids, frames=frames, fps=fps, cameras=cams,
                               landmark_XYZ=lm_xyz, images=images, distortion=distortion,
                               noise_px=noise_px, notes=notes)
+
+
+def _spread(uv: np.ndarray, order: list[int]) -> list[int]:
+    """Farthest-point order in the image, starting from the first (nearest) point."""
+    if not order:
+        return order
+    rest = list(order[1:])
+    out = [order[0]]
+    while rest:
+        d = np.min(np.linalg.norm(uv[rest][:, None] - uv[out][None], axis=-1), axis=1)
+        out.append(rest.pop(int(np.argmax(d))))
+    return out
 
 
 def choose_control_points(XYZ: np.ndarray, order: Sequence[int], n: int, *, base: int = 6,

@@ -47,8 +47,9 @@ class Scaling:
         origin = np.where(m, XYZ, 0.0).sum(axis=1) / count
         hi = np.where(m, xy, -np.inf).max(axis=1)
         lo = np.where(m, xy, np.inf).min(axis=1)
-        centre = 0.5 * (hi + lo)
-        half = 0.5 * np.max(hi - lo, axis=1)
+        with np.errstate(invalid="ignore"):
+            centre = 0.5 * (hi + lo)
+            half = 0.5 * np.max(hi - lo, axis=1)
         half = np.where(np.isfinite(half) & (half > 0), half, 1.0)
         centre = np.where(np.isfinite(centre), centre, 0.0)
         scale = np.ones(N)

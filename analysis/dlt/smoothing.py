@@ -46,11 +46,21 @@ class SmoothedSeries:
 class ParameterSmoothing:
     """Smoothing splines of the DLT parameters over time (abstract 6.2; effect ``camera_motion``).
 
-    ``min_frames``: fewer usable calibrations than this leave a camera
-    unsmoothed (reported).  ``outlier_threshold``: frames whose parameters lie
-    further than this many robust standard deviations from a first smooth are
-    dropped and interpolated ("omitting time steps with obviously wrong DLT
-    parameters"); None keeps all.
+    All eleven parameters of a camera are smoothed with one common smoothing
+    parameter: their errors are strongly correlated within a frame (a weak
+    direction of Eq. 1.3 moves b3 and b11 together), and smoothing them with
+    different ones would break that balance.  With ``lam`` and ``p`` None the
+    parameter is chosen by generalized cross-validation on the control points'
+    image residuals, sum |x - x(b_smooth)|^2 / (1 - edf/n)^2, i.e. by how well
+    the smoothed parameters predict the image (the seed chose it by hand and
+    warns that oversmoothing drifts away from the truth).  The parameters are
+    smoothed in the object frame at the control points' centroid (``origin``),
+    where every denominator of Eq. 1.1 is near 1.
+
+    ``min_frames``: fewer usable calibrations leave a camera unsmoothed.
+    ``outlier_threshold``: frames whose parameters lie further than this many
+    robust standard deviations from a first smooth are dropped and
+    interpolated ("omitting time steps with obviously wrong DLT parameters").
     """
 
     lam: float | None = None
@@ -59,34 +69,85 @@ class ParameterSmoothing:
     min_frames: int = 8
     outlier_threshold: float | None = None
 
-    def smooth(self, t: np.ndarray, b: np.ndarray, t_out: np.ndarray) -> SmoothedSeries:
+    def smooth(self, t: np.ndarray, b: np.ndarray, t_out: np.ndarray, *, origin: np.ndarray | None = None,
+               control: tuple[np.ndarray, np.ndarray, np.ndarray] | None = None) -> SmoothedSeries:
         """Fit b (T, 11) at times t (rows with NaN are ignored) and evaluate at ``t_out``.
 
-        Times outside the range of the usable frames give NaN (no extrapolation).
+        ``control`` = (XYZ (T, P, 3), xy (T, P, 2), mask (T, P)): the control
+        points of the same rows, for the image-space GCV.  Times outside the
+        range of the usable frames give NaN (no extrapolation).
         """
-        good = np.all(np.isfinite(b), axis=1)
+        from .model import translate
+
+        t = np.asarray(t, dtype=float)
         t_out = np.asarray(t_out, dtype=float)
+        good = np.all(np.isfinite(b), axis=1)
         if good.sum() < self.min_frames:
             return SmoothedSeries(t_out, np.full((t_out.size, b.shape[1]), np.nan),
                                   np.full(b.shape[1], np.nan), np.full(b.shape[1], np.nan), fitted=False)
-        spline = _spline(self.degree, self.lam, self.p)
-        tg, bg = t[good], b[good]
-        fit = spline.fit(tg, bg)
+        origin = np.zeros(3) if origin is None else np.asarray(origin, dtype=float)
+        bl = np.full_like(b, np.nan)
+        bl[good] = translate(b[good], origin)
+        rows = np.flatnonzero(good)
         outliers = np.zeros(0)
+        fit, lam = self._fit(t, bl, rows, control, origin)
         if self.outlier_threshold is not None:
-            res = bg - fit(tg)
+            res = bl[rows] - fit(t[rows])
             med = np.median(res, axis=0)
             mad = 1.4826 * np.median(np.abs(res - med), axis=0)
             z = np.abs(res - med) / np.where(mad > 0, mad, np.inf)
             bad = np.any(z > self.outlier_threshold, axis=1)
             if bad.any() and (~bad).sum() >= self.min_frames:
-                outliers = tg[bad]
-                fit = spline.fit(tg[~bad], bg[~bad])
+                outliers = t[rows[bad]]
+                rows = rows[~bad]
+                fit, lam = self._fit(t, bl, rows, control, origin)
         values = fit(t_out)
         lo, hi = fit.t_range
-        inside = (t_out >= lo - 1e-9 * max(1.0, abs(lo))) & (t_out <= hi + 1e-9 * max(1.0, abs(hi)))
+        tol = 1e-9 * max(1.0, abs(lo), abs(hi))
+        inside = (t_out >= lo - tol) & (t_out <= hi + tol)
         values = np.where(inside[:, None], values, np.nan)
-        return SmoothedSeries(t_out, values, fit.lam, fit.edf, outliers)
+        out = np.full_like(values, np.nan)
+        out[inside] = translate(values[inside], -origin)
+        return SmoothedSeries(t_out, out, np.full(b.shape[1], lam), fit.edf, outliers)
+
+    def _fit(self, t, bl, rows, control, origin):
+        from .splines import SplineSmoother
+
+        sm = SplineSmoother(t[rows], self.degree)
+        Y = bl[rows]
+        if self.lam is not None or self.p is not None:
+            lam = self.lam if self.lam is not None else (1 - self.p) / self.p
+        elif control is not None:
+            lam = self._image_gcv(sm, Y, [c[rows] for c in control], origin)
+        else:
+            lam = float(np.median(sm.gcv_lam(Y)))
+        return sm.spline(Y, lam), float(lam)
+
+    @staticmethod
+    def _image_gcv(sm, Y, control, origin) -> float:
+        from scipy.optimize import minimize_scalar
+
+        from .model import project
+
+        XYZ, xy, mask = control
+        Xl = XYZ - origin
+        n = sm.n
+
+        def score(log_lam_u):
+            lam_t = float(sm.lam_t(10.0 ** log_lam_u))
+            bs = sm.fitted(Y, lam_t)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                r = xy - project(bs, Xl)
+            rss = np.sum(np.where(mask[..., None] & np.isfinite(r), r, 0.0) ** 2)
+            edf = float(sm.edf(lam_t))
+            return rss / max(1.0 - edf / n, 1e-12) ** 2
+
+        grid = np.linspace(-6, 10, 49)
+        vals = np.array([score(a) for a in grid])
+        i = int(np.argmin(vals))
+        lo, hi = grid[max(i - 1, 0)], grid[min(i + 1, grid.size - 1)]
+        res = minimize_scalar(score, bounds=(lo, hi), method="bounded", options={"xatol": 1e-3})
+        return float(sm.lam_t(10.0 ** res.x))
 
 
 @dataclass(frozen=True)

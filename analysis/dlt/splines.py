@@ -66,12 +66,28 @@ class SplineFit:
         return np.sqrt(self.rss / np.maximum(self.n - self.edf, 1e-12))
 
 
-class _Basis:
-    """B-spline basis, penalty and Demmler-Reinsch diagonalization for one time grid."""
+class SplineSmoother:
+    """The linear smoother of one time grid: B-spline basis, penalty, Demmler-Reinsch modes.
 
-    def __init__(self, t: np.ndarray, w: np.ndarray, degree: int, max_knots: int):
+    ``fit(Y, lam)`` for any number of columns and smoothing parameters reuses one
+    O(M^3) diagonalization; ``edf(lam)`` and ``gcv(Y, lam)`` cost O(M) per column.
+    ``lam`` here is in the units of t (as :class:`SmoothingSpline`).
+    """
+
+    def __init__(self, t, degree: int = 3, w=None, max_knots: int = 600):
+        t = np.asarray(t, dtype=float)
+        if degree not in DEGREES:
+            raise ValueError(f"smoothing spline degree must be 3 (cubic) or 5 (quintic), got {degree}")
         m = DEGREES[degree]
         n = t.size
+        if n < m + 2:
+            raise ValueError(f"a degree-{degree} smoothing spline needs at least {m + 2} points, got {n}")
+        if not np.all(np.isfinite(t)) or not np.all(np.diff(t) > 0):
+            raise ValueError("the times of a smoothing spline must be finite and strictly increasing")
+        w = np.ones(n) if w is None else np.asarray(w, dtype=float)
+        if w.shape != (n,) or not np.all(w > 0):
+            raise ValueError("smoothing spline weights must be positive, one per point")
+        w = w / w.mean()
         self.t0 = float(t[0])
         self.dt = float(t[-1] - t[0]) / (n - 1)
         u = (t - self.t0) / self.dt
@@ -93,28 +109,97 @@ class _Basis:
         L = cholesky(BWB + gamma * Om, lower=True)
         Kmat = solve_triangular(L, solve_triangular(L, Om, lower=True).T, lower=True)
         d, U = eigh(0.5 * (Kmat + Kmat.T))
-        d = np.clip(d, 0.0, None)
-        self.e = np.clip(1.0 - gamma * d, 0.0, 1.0)
-        self.d = d
-        self.T = solve_triangular(L, U, lower=True, trans="T")   # L^-T U (M, M)
-        self.Q = B @ self.T                                          # (n, M)
+        d = np.where(d < 1e-10 * d.max(), 0.0, d)       # the penalty's null space (polynomials), exactly
+        e = np.clip(1.0 - gamma * d, 0.0, 1.0)
+        # modes that vanish at every data site carry nothing (e = 0): dropped
+        keep = e > 1e-10
+        self.e, self.d = e[keep], d[keep]
+        self.T = solve_triangular(L, U, lower=True, trans="T")[:, keep]   # L^-T U (M, modes)
+        self.Q = B @ self.T                                                # (n, modes), Q^T W Q = diag(e)
         self.aug, self.k, self.m, self.n, self.u, self.w = aug, k, m, n, u, w
+        self.V = np.vander(u, m, increasing=True)
+        self.degree = degree
 
     def lam_units(self, lam_t):
-        """Smoothing parameter in normalized time from the one in the units of t."""
+        """Smoothing parameter in normalized time (spacing 1) from the one in the units of t."""
         return np.asarray(lam_t, dtype=float) * self.dt ** (1 - 2 * self.m)
 
-    def scores(self, lam_u: np.ndarray, z: np.ndarray, yWy: np.ndarray):
-        """RSS, edf and GCV (L, q) for trial lam_u (L,) and projected data z (M, q)."""
-        den = self.e[None, :] + lam_u[:, None] * self.d[None, :]           # (L, M)
-        inv = 1.0 / den
-        z2 = z * z
-        # sum_i w_i (y_i - yhat_i)^2 = yWy - 2 sum z^2 / den + sum e z^2 / den^2   (Q^T W Q = diag(e))
-        rss = yWy[None] - 2 * inv @ z2 + (self.e[None] * inv * inv) @ z2
-        rss = np.maximum(rss, 0.0)
-        edf = np.sum(self.e[None] * inv, axis=1)
-        gcv = self.n * rss / np.maximum(self.n - edf, 1e-12)[:, None] ** 2
+    def lam_t(self, lam_u):
+        return np.asarray(lam_u, dtype=float) / self.dt ** (1 - 2 * self.m)
+
+    def _project(self, Y):
+        """Polynomial part (m, q), projected data z (modes, q) and the part outside the basis."""
+        Y = np.asarray(Y, dtype=float)
+        sw = np.sqrt(self.w)[:, None]
+        poly = np.linalg.lstsq(self.V * sw, Y * sw, rcond=None)[0]
+        R = Y - self.V @ poly
+        z = self.Q.T @ (self.w[:, None] * R)
+        interp = self.Q @ (z / self.e[:, None])
+        rss_perp = np.sum(self.w[:, None] * (R - interp) ** 2, axis=0)
+        return poly, z, rss_perp
+
+    def scores(self, lam_u, z, rss_perp):
+        """RSS, edf and GCV (L, q) for trial lam_u (L,); stable for lam -> 0 (no cancellation)."""
+        lam_u = np.atleast_1d(np.asarray(lam_u, dtype=float))
+        ld = lam_u[:, None] * self.d[None, :]
+        den = self.e[None, :] + ld
+        # y - yhat = Q z lam d / (e (e + lam d)) inside the basis (Q^T W Q = diag(e))
+        rss = (ld / den) ** 2 / self.e[None, :] @ (z * z) + rss_perp[None, :]
+        n_minus_edf = (self.n - self.e.size) + np.sum(ld / den, axis=1)
+        edf = self.n - n_minus_edf
+        gcv = self.n * rss / np.maximum(n_minus_edf, 1e-300)[:, None] ** 2
         return rss, edf, gcv
+
+    def edf(self, lam_t) -> np.ndarray:
+        ld = self.lam_units(lam_t)[..., None] * self.d
+        return self.n - ((self.n - self.e.size) + np.sum(ld / (self.e + ld), axis=-1))
+
+    def fitted(self, Y, lam_t) -> np.ndarray:
+        """Smoothed values at the data times (n, q) for one lam (scalar) or one per column (q,)."""
+        Y = np.asarray(Y, dtype=float)
+        Y2 = Y[:, None] if Y.ndim == 1 else Y
+        poly, z, _ = self._project(Y2)
+        lam_u = np.broadcast_to(self.lam_units(lam_t), (Y2.shape[1],))
+        coef_modes = z / (self.e[:, None] + lam_u[None, :] * self.d[:, None])
+        out = self.V @ poly + self.Q @ coef_modes
+        return out[:, 0] if Y.ndim == 1 else out
+
+    def spline(self, Y, lam_t) -> "SplineFit":
+        """The fitted :class:`SplineFit` for one lam (scalar) or one per column."""
+        Y = np.asarray(Y, dtype=float)
+        squeeze = Y.ndim == 1
+        Y2 = Y[:, None] if squeeze else Y
+        poly, z, rss_perp = self._project(Y2)
+        q = Y2.shape[1]
+        lam_u = np.broadcast_to(self.lam_units(lam_t), (q,)).astype(float)
+        coef = self.T @ (z / (self.e[:, None] + lam_u[None, :] * self.d[:, None]))
+        rss = np.empty(q)
+        edf = np.empty(q)
+        gcv = np.empty(q)
+        for j in range(q):
+            r_, e_, g_ = self.scores(lam_u[j:j + 1], z[:, j:j + 1], rss_perp[j:j + 1])
+            rss[j], edf[j], gcv[j] = r_[0, 0], e_[0], g_[0, 0]
+        spl = BSpline(self.aug * self.dt + self.t0, coef, self.k, extrapolate=False)
+        return SplineFit(degree=self.degree, spline=spl, poly=poly, t0=self.t0, dt=self.dt,
+                         lam=self.lam_t(lam_u), edf=edf, gcv=gcv, rss=rss, n=self.n, squeeze=squeeze,
+                         t_range=(self.t0, self.t0 + self.dt * (self.n - 1)))
+
+    def gcv_lam(self, Y, lam_min: float = 1e-10, lam_max: float = 1e14) -> np.ndarray:
+        """The GCV choice of lam (units of t) per column of Y; bounds in normalized time."""
+        Y2 = np.asarray(Y, dtype=float)
+        Y2 = Y2[:, None] if Y2.ndim == 1 else Y2
+        _, z, rss_perp = self._project(Y2)
+        grid = np.logspace(np.log10(lam_min), np.log10(lam_max), 145)
+        g = self.scores(grid, z, rss_perp)[2]
+        lg = np.log10(grid)
+        out = np.empty(Y2.shape[1])
+        for j, i in enumerate(np.argmin(g, axis=0)):
+            lo, hi = lg[max(i - 1, 0)], lg[min(i + 1, grid.size - 1)]
+            res = minimize_scalar(lambda a: self.scores(np.array([10.0 ** a]), z[:, j:j + 1],
+                                                        rss_perp[j:j + 1])[2][0, 0],
+                                  bounds=(lo, hi), method="bounded", options={"xatol": 1e-4})
+            out[j] = 10.0 ** res.x
+        return self.lam_t(out)
 
 
 class SmoothingSpline:
@@ -143,66 +228,14 @@ class SmoothingSpline:
     def fit(self, t, y, w=None) -> SplineFit:
         t = np.asarray(t, dtype=float)
         y = np.asarray(y, dtype=float)
-        squeeze = y.ndim == 1
-        Y = y[:, None] if squeeze else y
-        m = DEGREES[self.degree]
-        n = t.size
-        if Y.shape[0] != n:
-            raise ValueError(f"t has {n} values but y has {Y.shape[0]} rows")
-        if n < m + 2:
-            raise ValueError(f"a degree-{self.degree} smoothing spline needs at least {m + 2} points, got {n}")
-        if not np.all(np.diff(t) > 0):
-            raise ValueError("the times of a smoothing spline must be strictly increasing")
-        if not np.all(np.isfinite(Y)) or not np.all(np.isfinite(t)):
+        Y = y[:, None] if y.ndim == 1 else y
+        if Y.shape[0] != t.size:
+            raise ValueError(f"t has {t.size} values but y has {Y.shape[0]} rows")
+        if not np.all(np.isfinite(Y)):
             raise ValueError("smoothing spline data must be finite (drop the missing frames first)")
-        w = np.ones(n) if w is None else np.asarray(w, dtype=float)
-        if w.shape != (n,) or not np.all(w > 0):
-            raise ValueError("smoothing spline weights must be positive, one per point")
-        w = w / w.mean()
-        basis = _Basis(t, w, self.degree, self.max_knots)
-        # polynomial of degree m - 1 (the penalty's null space) removed first: exact, and it
-        # keeps the spectral RSS free of cancellation
-        V = np.vander(basis.u, m, increasing=True)
-        sw = np.sqrt(w)[:, None]
-        poly = np.linalg.lstsq(V * sw, Y * sw, rcond=None)[0]
-        R = Y - V @ poly
-        z = basis.Q.T @ (w[:, None] * R)
-        yWy = np.sum(w[:, None] * R * R, axis=0)
-        q = Y.shape[1]
-        if self.lam is not None:
-            lam_u = np.full(q, float(basis.lam_units(self.lam)))
-        else:
-            lam_u = self._gcv(basis, z, yWy)
-        inv = 1.0 / (basis.e[None] + lam_u[:, None] * basis.d[None])      # (q, M)
-        coef = basis.T @ (inv.T * z)                                        # (M, q)
-        rss = np.empty(q)
-        edf = np.empty(q)
-        gcv = np.empty(q)
-        for j in range(q):
-            r_, e_, g_ = basis.scores(lam_u[j:j + 1], z[:, j:j + 1], yWy[j:j + 1])
-            rss[j], edf[j], gcv[j] = r_[0, 0], e_[0], g_[0, 0]
-        knots_t = basis.aug * basis.dt + basis.t0
-        spline = BSpline(knots_t, coef, basis.k, extrapolate=False)
-        return SplineFit(degree=self.degree, spline=spline, poly=poly, t0=basis.t0, dt=basis.dt,
-                         lam=lam_u / basis.dt ** (1 - 2 * m), edf=edf, gcv=gcv, rss=rss, n=n,
-                         squeeze=squeeze, t_range=(float(t[0]), float(t[-1])))
-
-    def _gcv(self, basis: _Basis, z: np.ndarray, yWy: np.ndarray) -> np.ndarray:
-        grid = np.logspace(np.log10(self.lam_min), np.log10(self.lam_max), 145)
-        _, _, g = basis.scores(grid, z, yWy)
-        best = np.argmin(g, axis=0)
-        out = np.empty(z.shape[1])
-        lg = np.log10(grid)
-        for j, i in enumerate(best):
-            lo, hi = lg[max(i - 1, 0)], lg[min(i + 1, grid.size - 1)]
-            if hi > lo:
-                res = minimize_scalar(lambda a: basis.scores(np.array([10.0 ** a]), z[:, j:j + 1],
-                                                             yWy[j:j + 1])[2][0, 0],
-                                      bounds=(lo, hi), method="bounded", options={"xatol": 1e-4})
-                out[j] = 10.0 ** res.x
-            else:
-                out[j] = grid[i]
-        return out
+        sm = SplineSmoother(t, self.degree, w, self.max_knots)
+        lam = self.lam if self.lam is not None else sm.gcv_lam(Y, self.lam_min, self.lam_max)
+        return sm.spline(y, lam)
 
 
 def smooth(t, y, degree: int = 3, **kw) -> SplineFit:
