@@ -201,6 +201,8 @@ class CalibrationResult:
                                  "status": self.status.tolist(), "n_points": self.n_control.tolist()}
         for j in range(11):
             cols[f"b{j + 1}"] = self.b[:, j].tolist()
+        if lin is None:           # read from a table: no diagnostics
+            return cols
         cols["condition"] = lin.condition.tolist()
         cols["rho"] = lin.rho.tolist()
         cols["tls_bound_coefficient"] = lin.bound_coefficient.tolist()

@@ -188,7 +188,8 @@ def calibrate_planar(uv: np.ndarray, xy: np.ndarray, mask: np.ndarray | None = N
     else:
         raise ValueError(f"planar calibration method must be 'tls' or 'ls', got {method!r}")
     sA = np.linalg.svd(A, compute_uv=False)
-    condition = sA[:, 0] / sA[:, -1]
+    with np.errstate(divide="ignore"):
+        condition = sA[:, 0] / sA[:, -1]
     status = np.full(N, OK, dtype=object)
     status[condition > 1e6] = ILL_CONDITIONED
     bad = (sA[:, -1] <= rcond * sA[:, 0]) | ~np.all(np.isfinite(cs), axis=1)

@@ -92,15 +92,18 @@ class ParameterSmoothing:
         outliers = np.zeros(0)
         fit, lam = self._fit(t, bl, rows, control, origin)
         if self.outlier_threshold is not None:
-            res = bl[rows] - fit(t[rows])
-            med = np.median(res, axis=0)
-            mad = 1.4826 * np.median(np.abs(res - med), axis=0)
-            z = np.abs(res - med) / np.where(mad > 0, mad, np.inf)
-            bad = np.any(z > self.outlier_threshold, axis=1)
-            if bad.any() and (~bad).sum() >= self.min_frames:
-                outliers = t[rows[bad]]
-                rows = rows[~bad]
+            # one frame at a time, the worst first: a wrong frame pulls the smooth course toward
+            # itself, so its neighbours are judged only after it is gone
+            dropped = []
+            for _ in range(max(1, rows.size // 4)):
+                z = self._outliers(fit, t, bl, rows, control, origin)
+                worst = int(np.argmax(z))
+                if z[worst] <= self.outlier_threshold or rows.size - 1 < self.min_frames:
+                    break
+                dropped.append(t[rows[worst]])
+                rows = np.delete(rows, worst)
                 fit, lam = self._fit(t, bl, rows, control, origin)
+            outliers = np.array(sorted(dropped))
         values = fit(t_out)
         lo, hi = fit.t_range
         tol = 1e-9 * max(1.0, abs(lo), abs(hi))
@@ -109,6 +112,26 @@ class ParameterSmoothing:
         out = np.full_like(values, np.nan)
         out[inside] = translate(values[inside], -origin)
         return SmoothedSeries(t_out, out, np.full(b.shape[1], lam), fit.edf, outliers)
+
+    def _outliers(self, fit, t, bl, rows, control, origin) -> np.ndarray:
+        """Robust z-score (median, MAD) per frame of how far its own parameters are from the smooth
+        course: in image space (how far the two place the frame's control points apart) when the
+        control points are given, else the largest over the parameters."""
+        from .model import project
+
+        smooth = fit(t[rows])
+        if control is not None:
+            XYZ, _, mask = (c[rows] for c in control)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                d = project(bl[rows], XYZ - origin) - project(smooth, XYZ - origin)
+            dev = np.sqrt(np.sum(np.where(mask[..., None] & np.isfinite(d), d, 0.0) ** 2, axis=(1, 2))
+                          / np.maximum(2 * mask.sum(axis=1), 1))[:, None]
+        else:
+            dev = bl[rows] - smooth
+        med = np.median(dev, axis=0)
+        mad = 1.4826 * np.median(np.abs(dev - med), axis=0)
+        z = np.abs(dev - med) / np.where(mad > 0, mad, np.inf)
+        return np.max(z, axis=1)
 
     def _fit(self, t, bl, rows, control, origin):
         from .splines import SplineSmoother

@@ -94,6 +94,9 @@ class SplineSmoother:
         inner = u[1:-1] if n <= max_knots else np.quantile(u, np.linspace(0, 1, max_knots)[1:-1])
         k = degree
         aug = np.concatenate([[u[0]] * (k + 1), inner, [u[-1]] * (k + 1)])
+        # the same knots in the units of t, with the data sites exactly (no rounding at the ends)
+        inner_t = t[1:-1] if n <= max_knots else inner * self.dt + self.t0
+        self.knots_t = np.concatenate([[t[0]] * (k + 1), inner_t, [t[-1]] * (k + 1)])
         M = aug.size - k - 1
         B = BSpline.design_matrix(u, aug, k).toarray()
         # penalty: Gauss-Legendre on every knot interval, exact for the polynomial integrand
@@ -110,6 +113,7 @@ class SplineSmoother:
         Kmat = solve_triangular(L, solve_triangular(L, Om, lower=True).T, lower=True)
         d, U = eigh(0.5 * (Kmat + Kmat.T))
         d = np.where(d < 1e-10 * d.max(), 0.0, d)       # the penalty's null space (polynomials), exactly
+        self.t_first, self.t_last = float(t[0]), float(t[-1])
         e = np.clip(1.0 - gamma * d, 0.0, 1.0)
         # modes that vanish at every data site carry nothing (e = 0): dropped
         keep = e > 1e-10
@@ -179,10 +183,10 @@ class SplineSmoother:
         for j in range(q):
             r_, e_, g_ = self.scores(lam_u[j:j + 1], z[:, j:j + 1], rss_perp[j:j + 1])
             rss[j], edf[j], gcv[j] = r_[0, 0], e_[0], g_[0, 0]
-        spl = BSpline(self.aug * self.dt + self.t0, coef, self.k, extrapolate=False)
+        spl = BSpline(self.knots_t, coef, self.k, extrapolate=False)
         return SplineFit(degree=self.degree, spline=spl, poly=poly, t0=self.t0, dt=self.dt,
                          lam=self.lam_t(lam_u), edf=edf, gcv=gcv, rss=rss, n=self.n, squeeze=squeeze,
-                         t_range=(self.t0, self.t0 + self.dt * (self.n - 1)))
+                         t_range=(self.t_first, self.t_last))
 
     def gcv_lam(self, Y, lam_min: float = 1e-10, lam_max: float = 1e14) -> np.ndarray:
         """The GCV choice of lam (units of t) per column of Y; bounds in normalized time."""
