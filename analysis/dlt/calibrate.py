@@ -8,7 +8,9 @@ Each control point gives two rows of ``A b = r``:
 solved in the scaled frame of :mod:`.scaling` by total least squares (default:
 the right singular vector of the smallest singular value of ``[A | r]``,
 Golub & van Loan; the seed's choice because the image coordinates enter ``A``
-as well as ``r``) or by ordinary least squares (SVD of ``A``).
+as well as ``r``) or by ordinary least squares.  The singular vectors come
+from the normal matrix of each (well scaled) system, and from a true SVD for
+systems too ill-conditioned for that (see :func:`_solve`).
 
 Every calibration is batched: (N, P, 3) object points, (N, P, 2) image points
 and an (N, P) mask of the points used, so a whole recording is one call with
@@ -116,6 +118,57 @@ def _pad_rows(XYZ, xy, mask, min_points):
             np.concatenate([mask, np.zeros((N, extra), dtype=bool)], axis=1))
 
 
+SQUARING_SAFE = 1e-6   # sigma_11(A) / sigma_1(A) above which the normal matrix keeps the digits needed
+
+
+def _solve(A, r, C, method, rcond):
+    """Singular values of [A | r] and A and the solution, for all systems at once.
+
+    Fast path: the eigen-decomposition of the 12 x 12 normal matrix C^T C (squares the
+    condition number, harmless for the scaled systems: sigma_11/sigma_1 ~ 1e-2).  Systems whose
+    A is worse conditioned than ``SQUARING_SAFE`` (an unscaled system, a near-degenerate one) are
+    solved again by the SVD of C itself (Golub & van Loan), as the seed insists."""
+    N = C.shape[0]
+    G = np.matmul(np.swapaxes(C, 1, 2), C)
+    lam, V = np.linalg.eigh(G)                               # ascending
+    lamA = np.linalg.eigvalsh(G[:, :11, :11])
+    sC = np.sqrt(np.clip(lam[:, ::-1], 0.0, None))
+    sA = np.sqrt(np.clip(lamA[:, ::-1], 0.0, None))
+    if method == "tls":
+        v = V[:, :, 0]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            b_s = -v[:, :11] / v[:, 11:12]
+    else:
+        lA, VA = np.linalg.eigh(G[:, :11, :11])
+        with np.errstate(divide="ignore", invalid="ignore"):
+            coef = np.einsum("nki,nk->ni", VA, G[:, :11, 11]) / lA
+        coef = np.where(lA > (rcond * lA[:, -1:]) ** 2, coef, 0.0)
+        b_s = np.einsum("nik,nk->ni", VA, coef)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        slow = ~(sA[:, 10] > SQUARING_SAFE * sA[:, 0])
+    if np.any(slow):
+        sC[slow], sA[slow], b_s[slow] = _solve_svd(A[slow], r[slow], C[slow], method, rcond)
+    return sC, sA, b_s
+
+
+def _solve_svd(A, r, C, method, rcond):
+    R = np.linalg.qr(C, mode="r") if C.shape[1] > 12 else C
+    sA = np.linalg.svd(R[..., :11], compute_uv=False)
+    if method == "tls":
+        _, sC, Vt = np.linalg.svd(R, full_matrices=False)
+        v = Vt[:, -1, :]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            b_s = -v[:, :11] / v[:, 11:12]
+    else:
+        sC = np.linalg.svd(R, compute_uv=False)
+        U, s, Vt = np.linalg.svd(A, full_matrices=False)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            coef = np.einsum("nmk,nm->nk", U, r) / s
+        coef = np.where(s > rcond * s[:, :1], coef, 0.0)
+        b_s = np.einsum("nkj,nk->nj", Vt, coef)
+    return sC, sA, b_s
+
+
 def calibrate(XYZ: np.ndarray, xy: np.ndarray, mask: np.ndarray | None = None, *,
               method: str = "tls", scaling: str = "seed", sigma_px: float | None = None,
               min_points: int = MIN_POINTS, rcond: float = 1e-10,
@@ -161,21 +214,7 @@ def calibrate(XYZ: np.ndarray, xy: np.ndarray, mask: np.ndarray | None = None, *
     A, r = design(Xs, xs, mask)
     C = np.concatenate([A, r[..., None]], axis=-1)
 
-    # One QR reduces every system to 12 x 12; both spectra follow from R.
-    R = np.linalg.qr(C, mode="r") if C.shape[1] > 12 else C
-    sA = np.linalg.svd(R[..., :11], compute_uv=False)
-    if method == "tls":
-        _, sC, Vt = np.linalg.svd(R, full_matrices=False)
-        v = Vt[:, -1, :]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            b_s = -v[:, :11] / v[:, 11:12]
-    else:
-        sC = np.linalg.svd(R, compute_uv=False)
-        U, s, Vt = np.linalg.svd(A, full_matrices=False)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            coef = np.einsum("nmk,nm->nk", U, r) / s
-        coef = np.where(s > rcond * s[:, :1], coef, 0.0)
-        b_s = np.einsum("nkj,nk->nj", Vt, coef)
+    sC, sA, b_s = _solve(A, r, C, method, rcond)
 
     s1, s11, s12 = sC[:, 0], sC[:, 10], sC[:, 11]
     sA1, sA11 = sA[:, 0], sA[:, 10]

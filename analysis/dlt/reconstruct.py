@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .model import denominator, optical_axis, project, translate
+from .model import translate
 
 METHODS = ("ls", "tls")
 
@@ -73,38 +73,65 @@ def system(b: np.ndarray, xy: np.ndarray, mask: np.ndarray) -> tuple[np.ndarray,
     return B.reshape(N, 2 * K, 3), c.reshape(N, 2 * K)
 
 
-def _solve(B, c, method, rcond):
-    N_ = np.einsum("nki,nkj->nij", B, B)
+def _gram(B, w=None):
+    """The six entries (xx, yy, zz, xy, xz, yz) of B^T W B (N, 6), rows weighted by w (N, 2K)."""
+    Bw = B if w is None else B * w[..., None]
+    x, y, z = Bw[..., 0], Bw[..., 1], Bw[..., 2]
+    return np.stack([np.sum(x * x, 1), np.sum(y * y, 1), np.sum(z * z, 1),
+                     np.sum(x * y, 1), np.sum(x * z, 1), np.sum(y * z, 1)], axis=1)
+
+
+def _inverse3(g):
+    """Inverse (N, 3, 3) and determinant (N,) of symmetric 3 x 3 matrices given by six entries."""
+    a, d, f, b, c, e = (g[:, i] for i in range(6))       # [[a b c] [b d e] [c e f]]
+    A = d * f - e * e
+    Bc = c * e - b * f
+    Cc = b * e - c * d
+    det = a * A + b * Bc + c * Cc
+    with np.errstate(divide="ignore", invalid="ignore"):
+        inv = np.stack([A, Bc, Cc, Bc, a * f - c * c, b * c - a * e, Cc, b * c - a * e, a * d - b * b],
+                       axis=1).reshape(-1, 3, 3) / det[:, None, None]
+    return inv, det
+
+
+def _solve(B, c, method, rcond, w=None):
+    """Solution (N, 3), regular mask, condition estimate; LS by the closed-form inverse of B^T W B."""
     if method == "ls":
-        rhs = np.einsum("nki,nk->ni", B, c)
-        ev = np.linalg.eigvalsh(N_)
-        good = ev[:, 0] > rcond * np.maximum(ev[:, -1], 1e-300)
-        Nsafe = np.where(good[:, None, None], N_, np.eye(3))
-        s = np.linalg.solve(Nsafe, rhs[..., None])[..., 0]
-        cond = np.sqrt(ev[:, -1] / np.maximum(ev[:, 0], 1e-300))
-    else:
-        C = np.concatenate([B, c[..., None]], axis=-1)
-        _, sv, Vt = np.linalg.svd(C, full_matrices=False)
-        v = Vt[:, -1, :]
-        with np.errstate(divide="ignore", invalid="ignore"):
-            s = -v[:, :3] / v[:, 3:4]
-            sB = np.linalg.svd(B, compute_uv=False)
-            cond = sB[:, 0] / sB[:, -1]
-        good = (sv[:, 2] > sv[:, 3] * (1 + 1e-12)) & (sB[:, -1] > np.sqrt(rcond) * sB[:, 0])
-        good &= np.all(np.isfinite(s), axis=1)
+        g = _gram(B, w)
+        Bw = B if w is None else B * (w * w)[..., None]
+        rhs = np.sum(Bw * c[..., None], axis=1)
+        inv, det = _inverse3(g)
+        scale = (g[:, 0] + g[:, 1] + g[:, 2]) / 3.0
+        # det / scale^3 is the product of the eigenvalues over their mean cubed: ~ 1 / cond^2 or less
+        good = det > rcond * np.maximum(scale, 1e-300) ** 3
+        s = np.einsum("nij,nj->ni", np.where(good[:, None, None], inv, 0.0), rhs)
+        with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+            cond = np.sqrt(np.maximum(scale, 1e-300) ** 3 / np.maximum(det, 1e-300))
+        return s, good, cond
+    Bw, cw = (B, c) if w is None else (B * w[..., None], c * w)
+    C = np.concatenate([Bw, cw[..., None]], axis=-1)
+    _, sv, Vt = np.linalg.svd(C, full_matrices=False)
+    v = Vt[:, -1, :]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        s = -v[:, :3] / v[:, 3:4]
+        sB = np.linalg.svd(Bw, compute_uv=False)
+        cond = sB[:, 0] / sB[:, -1]
+    good = (sv[:, 2] > sv[:, 3] * (1 + 1e-12)) & (sB[:, -1] > np.sqrt(rcond) * sB[:, 0])
+    good &= np.all(np.isfinite(s), axis=1)
     return s, good, cond
 
 
 def reconstruct(b: np.ndarray, xy: np.ndarray, mask: np.ndarray | None = None, *,
                 method: str = "ls", origin: np.ndarray | None = None, refine: int = 0,
-                rcond: float = 1e-14) -> Reconstruction:
+                rcond: float = 1e-14, diagnostics: bool = True) -> Reconstruction:
     """Solve Eq. 1.4 for N points seen by up to K cameras each.
 
     ``b`` (N, K, 11) or (K, 11) (the same cameras for every point), ``xy``
     (N, K, 2), ``mask`` (N, K): which cameras see the point (default: finite
     data).  Points seen by fewer than two cameras get the status
     ``"single_camera"``; a (near) singular ``B`` (parallel optical axes) gets
-    ``"degenerate"``; both are NaN.
+    ``"degenerate"``; both are NaN.  ``diagnostics=False`` skips the
+    residuals, precision and axis angles (None in the result): the bare solve.
     """
     if method not in METHODS:
         raise ValueError(f"reconstruction method must be one of {METHODS}, got {method!r}")
@@ -129,33 +156,36 @@ def reconstruct(b: np.ndarray, xy: np.ndarray, mask: np.ndarray | None = None, *
     n_cam = mask.sum(axis=1)
     B, c = system(bw, xy0, mask)
     s, good, cond = _solve(B, c, method, rcond)
-    for _ in range(refine):
-        w = denominator(bw, s[:, None, None, :])[..., 0]            # (N, K)
-        w = np.where(mask & (np.abs(w) > 1e-12), w, 1.0)
-        wr = np.repeat(1.0 / w, 2, axis=1)
-        s, good2, cond = _solve(B * wr[..., None], c * wr, method, rcond)
-        good &= good2
 
-    # precision per unit image noise: rows divided by the denominators (image units)
-    w = denominator(bw, s[:, None, None, :])[..., 0]
-    w = np.where(mask & np.isfinite(w) & (np.abs(w) > 1e-12), w, 1.0)
-    Bw = B * np.repeat(1.0 / w, 2, axis=1)[..., None]
-    Nw = np.einsum("nki,nkj->nij", Bw, Bw)
-    okN = good & (n_cam >= 2)
-    cov = np.full((N, 3, 3), np.nan)
-    if np.any(okN):
-        cov[okN] = np.linalg.inv(Nw[okN])
-    dop = np.sqrt(np.abs(np.diagonal(cov, axis1=1, axis2=2)))
+    def row_weights(s_):
+        w = bw[..., 8] * s_[:, 0:1] + bw[..., 9] * s_[:, 1:2] + bw[..., 10] * s_[:, 2:3] + 1.0   # (N, K)
+        w = np.where(mask & np.isfinite(w) & (np.abs(w) > 1e-12), w, 1.0)
+        return np.repeat(1.0 / w, 2, axis=1)
+
+    for _ in range(refine):
+        s, good2, cond = _solve(B, c, method, rcond, row_weights(s))
+        good &= good2
 
     status = np.full(N, OK, dtype=object)
     status[~good] = DEGENERATE
     status[n_cam < 2] = SINGLE_CAMERA
-    ok = status == OK
+    ok = good & (n_cam >= 2)
     XYZ = np.where(ok[:, None], s + origin, np.nan)
+    if not diagnostics:
+        return Reconstruction(XYZ=XYZ, status=status, n_cameras=n_cam, residuals=None, axis_angle=None,
+                              dop=None, covariance_unit=None, condition=cond)
+
+    # precision per unit image noise: rows divided by the denominators (image units)
+    cov, _ = _inverse3(_gram(B, row_weights(s)))
+    cov = np.where(ok[:, None, None], cov, np.nan)
+    dop = np.sqrt(np.abs(np.diagonal(cov, axis1=1, axis2=2)))
 
     with np.errstate(invalid="ignore", divide="ignore"):
-        pred = project(b, XYZ[:, None, None, :])[..., 0, :]         # (N, K, 2)
-    residuals = np.where(mask[..., None], xy - pred, np.nan)
+        X1 = XYZ[:, None, :]
+        den = b[..., 8] * X1[..., 0] + b[..., 9] * X1[..., 1] + b[..., 10] * X1[..., 2] + 1.0
+        px = (b[..., 0] * X1[..., 0] + b[..., 1] * X1[..., 1] + b[..., 2] * X1[..., 2] + b[..., 3]) / den
+        py = (b[..., 4] * X1[..., 0] + b[..., 5] * X1[..., 1] + b[..., 6] * X1[..., 2] + b[..., 7]) / den
+    residuals = np.where(mask[..., None], xy - np.stack([px, py], axis=-1), np.nan)
     angle = axis_angles(b, mask)
     return Reconstruction(XYZ=XYZ, status=status, n_cameras=n_cam, residuals=residuals,
                           axis_angle=angle, dop=np.where(ok[:, None], dop, np.nan),
@@ -166,14 +196,21 @@ def axis_angles(b: np.ndarray, mask: np.ndarray) -> np.ndarray:
     """Angle [rad] between the optical axes of the most nearly orthogonal camera pair (N,).
 
     For two cameras it is simply the angle between their axes (0..pi); with
-    more, the pair whose axes are closest to 90 deg apart is reported.
+    more, the pair whose axes are closest to 90 deg apart is reported.  The
+    axis of a camera is sign(det M) m3 / |m3| (:func:`analysis.dlt.model.optical_axis`).
     """
     N, K = mask.shape
     if K < 2:
         return np.full(N, np.nan)
-    safe = np.where(mask[..., None], b, np.array([1.0, 0, 0, 0, 0, 1.0, 0, 0, 0, 0, 0.1]))
-    with np.errstate(invalid="ignore"):
-        d = optical_axis(safe)                                  # (N, K, 3)
+    m1, m2, m3 = b[..., 0:3], b[..., 4:7], b[..., 8:11]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        det = np.sum(m1 * np.cross(m2, m3), axis=-1)
+        d = np.sign(det)[..., None] * m3 / np.sqrt(np.sum(m3 * m3, axis=-1, keepdims=True))
+    d = np.where(mask[..., None] & np.isfinite(d), d, 0.0)
+    if K == 2:
+        cos = np.sum(d[:, 0] * d[:, 1], axis=-1)
+        angle = np.arccos(np.clip(cos, -1.0, 1.0))
+        return np.where(mask.all(axis=1), angle, np.nan)
     cos = np.einsum("nki,nli->nkl", d, d)
     pair = mask[:, :, None] & mask[:, None, :] & ~np.eye(K, dtype=bool)
     score = np.where(pair, np.abs(cos), np.inf)

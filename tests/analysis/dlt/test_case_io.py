@@ -138,3 +138,18 @@ def test_wrong_kind_and_missing_columns(tmp_path, recording):
     edit_lines(folder / "images.csv", lambda L: L[:-1] + [",".join(L[-1].split(",")[:3] + ["inf", "1"])])
     with pytest.raises(CaseError, match="line"):
         read_dlt_case(folder)
+
+
+def test_bundled_demo_case():
+    """analysis/dlt/data/demo (skisnow dlt synth ... --frames 60 --noise 0.5 --seed 0)."""
+    from pathlib import Path
+
+    import analysis.dlt as dlt
+    folder = Path(dlt.__file__).parent / "data" / "demo"
+    size = sum(p.stat().st_size for p in folder.iterdir())
+    assert size < 200_000
+    case = read_dlt_case(folder)
+    report = analyse(case.observations, frame_rate=case.frame_rate, case_issues=case.issues)
+    chk = report.reconstruction.check[0]
+    assert chk["id"] == "G23" and chk["n_frames"] > 20 and chk["error"] < 0.02
+    assert abs(report.calibration.control_rms_px - 0.5 * np.sqrt(9 / 20)) < 0.05
