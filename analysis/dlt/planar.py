@@ -280,3 +280,53 @@ def intersect_surface(b: np.ndarray, xy: np.ndarray, surface: Surface, *, start:
         if np.all(done | ~np.isfinite(ds).all(axis=-1)):
             break
     return np.where((done & np.all(np.isfinite(s), axis=-1))[..., None], s, np.nan)
+
+
+class PlanarReconstructor:
+    """One camera, motion on the slope (abstract 6.4): per frame a 2-D DLT from the control
+    points (in the plane frame fitted to all control points), every landmark mapped to the plane
+    and lifted onto ``surface`` (default: that plane).
+
+    ``reconstruct(obs)`` returns arrays frame, id, X, Y, Z, status ("ok", "too_few_points",
+    "degenerate") and the per-frame calibrations; control points off the plane by more than
+    ``max_offset`` [m] are reported (they spoil a 2-D DLT) but used.
+    """
+
+    def __init__(self, camera: str, *, surface: Surface | None = None, method: str = "tls",
+                 max_offset: float = 0.05):
+        self.camera, self.surface, self.method, self.max_offset = camera, surface, method, max_offset
+
+    def reconstruct(self, obs) -> dict:
+        from .observations import CONTROL, gather, group
+
+        if self.camera not in obs.cameras:
+            raise ValueError(f"camera {self.camera!r} is not in the recording (cameras {obs.cameras})")
+        j = obs.cameras.index(self.camera)
+        ctrl_codes = np.flatnonzero(obs.role == CONTROL)
+        frame_pl = PlaneFrame.fit(obs.XYZ[ctrl_codes])
+        offset = np.abs(frame_pl.to_plane(obs.XYZ[ctrl_codes])[:, 2])
+        notes = [f"control point {obs.ids[c]} is {o:.3g} m off the plane of the control points"
+                 for c, o in zip(ctrl_codes, offset) if o > self.max_offset]
+        rows = np.flatnonzero(obs.camera == j)
+        is_ctrl = obs.role[obs.point[rows]] == CONTROL
+        cr = rows[is_ctrl]
+        frames, index = group(obs.frame[cr])
+        uv = gather(frame_pl.to_plane(obs.XYZ[obs.point[cr]])[:, :2], index)
+        cal = calibrate_planar(uv, gather(obs.xy[cr], index), index >= 0, method=self.method)
+        lr = rows[~is_ctrl]
+        pos = np.searchsorted(frames, obs.frame[lr])
+        pos = np.clip(pos, 0, max(frames.size - 1, 0))
+        found = frames.size > 0
+        hit = (frames[pos] == obs.frame[lr]) if found else np.zeros(lr.size, bool)
+        c = np.full((lr.size, 8), np.nan)
+        c[hit] = cal.c[pos[hit]]
+        status = np.where(hit, cal.status[pos] if found else "too_few_points", "too_few_points").astype(object)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            plane_uv = map_to_plane(np.where(np.isfinite(c), c, 0.0), obs.xy[lr][:, None, :])[:, 0]
+        ok = np.all(np.isfinite(c), axis=1)
+        XYZ = np.full((lr.size, 3), np.nan)
+        if ok.any():
+            XYZ[ok] = lift(plane_uv[ok], frame_pl, self.surface)
+        return {"frame": obs.frame[lr], "id": np.array(obs.ids, dtype=object)[obs.point[lr]],
+                "X": XYZ[:, 0], "Y": XYZ[:, 1], "Z": XYZ[:, 2], "status": status,
+                "calibrations": cal, "calibrated_frames": frames, "plane": frame_pl, "notes": notes}

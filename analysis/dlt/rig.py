@@ -177,9 +177,10 @@ def skier_path(field_: Field, t: np.ndarray, *, x0: float = 2.0, speed: float = 
     return np.stack([x, y, field_.surface(x, y)], axis=-1)
 
 
-def landmarks(path: np.ndarray, offsets: dict[str, tuple[float, float, float]] = LANDMARKS
-              ) -> tuple[list[str], np.ndarray]:
-    """Landmark positions (F, L, 3) at body-fixed offsets (forward, left, up) from the path."""
+def landmarks(path: np.ndarray, offsets: dict[str, tuple[float, float, float]] = LANDMARKS,
+              surface=None) -> tuple[list[str], np.ndarray]:
+    """Landmark positions (F, L, 3) at body-fixed offsets (forward, left, up) from the path;
+    with ``surface`` the height is measured from the snow under each landmark."""
     fwd = np.gradient(path, axis=0)
     fwd[:, 2] = 0.0
     fwd /= np.linalg.norm(fwd, axis=-1, keepdims=True)
@@ -188,6 +189,8 @@ def landmarks(path: np.ndarray, offsets: dict[str, tuple[float, float, float]] =
     off = np.array([offsets[n] for n in names])
     pos = (path[:, None] + off[None, :, 0:1] * fwd[:, None] + off[None, :, 1:2] * left[:, None]
            + off[None, :, 2:3] * np.array([0.0, 0.0, 1.0]))
+    if surface is not None:
+        pos[..., 2] = surface(pos[..., 0], pos[..., 1]) + off[None, :, 2]
     return names, pos
 
 
@@ -291,7 +294,7 @@ def make_recording(field_: Field | None = None, *, cameras: Sequence[CameraSpec]
     cameras = list(cameras or two_cameras())
     t = np.arange(n_frames) / fps
     path = skier_path(field_, t, x0=x0, speed=speed, amplitude=amplitude, wavelength=wavelength)
-    lm_ids, lm_xyz = landmarks(path, landmark_offsets or LANDMARKS)
+    lm_ids, lm_xyz = landmarks(path, landmark_offsets or LANDMARKS, field_.surface)
     target = path + np.array([0.0, 0.0, 0.8])
     centre = field_.centre
     check_ids = list(check_ids)

@@ -67,3 +67,35 @@ def test_degenerate_planar_calibration():
     assert planar.calibrate_planar(uv[:, :3], xy[:, :3]).status[0] == "too_few_points"
     with pytest.raises(ValueError, match="line"):
         planar.PlaneFrame.fit(np.outer(np.arange(5.0), [1, 1, 1]))
+
+
+def test_one_camera_recording_on_the_slope():
+    """Skis on the snow of the 27 deg course, the carpet stripes as control points, one camera
+    40 m to the side and 20 m up, following: noise-free exact; with 0.5 image units of noise the
+    RMS error stays within three times the first-order precision noise * distance / f / sin(e)
+    (e the elevation of the line of sight over the snow across the slope)."""
+    from analysis.dlt.observations import Observations
+    course = rig.course_field()
+    keep = [i for i, n in enumerate(course.ids) if n.startswith("S")]
+    stripes = rig.Field([course.ids[i] for i in keep], course.XYZ[keep], course.slope_deg)
+    skis = {"tip": (0.9, 0.1, 0.0), "tail": (-0.8, 0.1, 0.0)}            # on the snow
+    spec = rig.CameraSpec("side", 90.0, 40.0, height=20.0, field_width=20.0)
+    for noise in (0.0, 0.5):
+        rec = rig.make_recording(stripes, cameras=[spec], n_frames=30, speed=15.0, x0=10.0, n_control=8,
+                                 landmark_offsets=skis, noise_px=noise, seed=1)
+        out = planar.PlanarReconstructor("side").reconstruct(Observations.from_recording(rec))
+        ok = out["status"] == "ok"
+        assert ok.mean() > 0.9 and not out["notes"]
+        truth = np.array([rec.landmark_XYZ[f, rec.landmark_ids.index(i)] for f, i in zip(out["frame"][ok], out["id"][ok])])
+        got = np.stack([out["X"][ok], out["Y"][ok], out["Z"][ok]], axis=1)
+        rms = np.sqrt(np.mean(np.sum((got - truth) ** 2, axis=1)))
+        if noise == 0.0:
+            assert np.max(np.abs(got - truth)) < 1e-8
+        else:
+            cam = rec.cameras["side"]
+            dist = np.linalg.norm(cam.centre - truth.mean(axis=0), axis=1).mean()
+            elev = np.arctan2(spec.height, spec.distance)
+            sigma = noise * dist / cam.fx.mean() / np.sin(elev)
+            assert rms < 3 * sigma, (rms, sigma)
+    with pytest.raises(ValueError, match="not in the recording"):
+        planar.PlanarReconstructor("nope").reconstruct(Observations.from_recording(rec))
