@@ -61,12 +61,14 @@ class ResidualTable:
     radius: np.ndarray
     radius_norm: np.ndarray
     used: np.ndarray
+    slot: np.ndarray | None = None     # row of the (frame, camera) calibration in the result
 
     def __len__(self) -> int:
         return int(self.frame.size)
 
     def select(self, keep) -> "ResidualTable":
-        return ResidualTable(**{k: getattr(self, k)[keep] for k in self.__dataclass_fields__})
+        return ResidualTable(**{k: (None if getattr(self, k) is None else getattr(self, k)[keep])
+                                for k in self.__dataclass_fields__})
 
     @property
     def control(self) -> "ResidualTable":
@@ -120,7 +122,8 @@ class CalibrationResult:
     status: np.ndarray
     linear: cal.Calibrations
     n_control: np.ndarray
-    control_ids: list[tuple[str, ...]]
+    used_points: np.ndarray          # (G, W) codes into id_names of the control points used, -1 padded
+    id_names: list[str]
     residuals: ResidualTable
     issues: list[Issue]
     parameters: dict[str, Estimate] = field(default_factory=dict)
@@ -135,6 +138,11 @@ class CalibrationResult:
     @property
     def camera(self) -> np.ndarray:
         return np.array(self.cameras, dtype=object)[self.camera_codes]
+
+    def ids_of(self, g: int) -> tuple[str, ...]:
+        """The control points used in slot ``g``."""
+        row = self.used_points[g]
+        return tuple(self.id_names[i] for i in row[row >= 0])
 
     @property
     def usable(self) -> np.ndarray:
@@ -208,15 +216,10 @@ class CalibrationResult:
         cols["tls_bound_coefficient"] = lin.bound_coefficient.tolist()
         cols["tls_error_bound"] = lin.error_bound.tolist()
         r = self.residuals
-        rms = np.full(self.frames.size, np.nan)
-        key_tab = {(int(f), str(c)): i for i, (f, c) in enumerate(zip(self.frames, self.camera))}
-        sums = np.zeros(self.frames.size)
-        counts = np.zeros(self.frames.size)
         sel = r.used & (r.role == "control")
-        for f, c, rx, ry in zip(r.frame[sel], r.camera[sel], r.rx[sel], r.ry[sel]):
-            i = key_tab[(int(f), str(c))]
-            sums[i] += rx * rx + ry * ry
-            counts[i] += 2
+        pos = r.slot[sel]
+        sums = np.bincount(pos, weights=r.rx[sel] ** 2 + r.ry[sel] ** 2, minlength=self.frames.size)
+        counts = 2 * np.bincount(pos, minlength=self.frames.size)
         rms = np.where(counts > 0, np.sqrt(sums / np.maximum(counts, 1)), np.nan)
         cols["rms_px"] = rms.tolist()
         return cols
@@ -285,13 +288,15 @@ class Calibrator:
         status = lin.status.copy()
         b = lin.b.copy()
         residuals = lin.residuals
-        ids_of = [tuple(obs.ids[obs.point[i]] for i in index[g][mask[g]]) for g in range(keys.size)]
+        used_points = np.where(mask, gather(obs.point, index), -1)
+        ids_of = lambda g: tuple(obs.ids[i] for i in used_points[g][used_points[g] >= 0])
         issues += self._linear_issues(obs, lin, frames, cams, ids_of, XYZ, mask)
 
         centres = self._centres(obs, lin.b, cams)
         result = CalibrationResult(frames=frames, camera_codes=cams, cameras=list(obs.cameras), b=b,
                                    status=status, linear=lin, n_control=lin.n_points[:keys.size],
-                                   control_ids=ids_of, residuals=None, issues=issues,
+                                   used_points=used_points, id_names=list(obs.ids), residuals=None,
+                                   issues=issues,
                                    options=self.options())
         nk = 0 if self.distortion is None else self.distortion.n
         n_par = float(np.sum(lin.usable) * 11)
@@ -304,7 +309,7 @@ class Calibrator:
                 issues.append(Issue(NOT_CONVERGED, f"{where(int(frames[g]), obs.cameras[cams[g]])}: the "
                                     f"{'Hatze-constrained ' if self.hatze else ''}nonlinear calibration did not "
                                     f"converge; no parameters for this frame", int(frames[g]),
-                                    obs.cameras[cams[g]], ids_of[g]))
+                                    obs.cameras[cams[g]], ids_of(g)))
             status = np.where(bad, NOT_CONVERGED, status)
             b = ref.b
             residuals = ref.residuals
@@ -350,7 +355,7 @@ class Calibrator:
     def _linear_issues(self, obs, lin, frames, cams, ids_of, XYZ, mask) -> list[Issue]:
         issues = []
         for g in np.flatnonzero(~lin.usable):
-            f, c, ids = int(frames[g]), obs.cameras[cams[g]], ids_of[g]
+            f, c, ids = int(frames[g]), obs.cameras[cams[g]], ids_of(g)
             st = lin.status[g]
             if st == cal.TOO_FEW:
                 n = len(ids)
@@ -365,7 +370,7 @@ class Calibrator:
                        + (f": {'; '.join(hints)}" if hints else "") + "; this frame is not calibrated")
                 issues.append(Issue("degenerate", msg, f, c, ids))
         for g in np.flatnonzero(lin.status == cal.ILL_CONDITIONED):
-            f, c, ids = int(frames[g]), obs.cameras[cams[g]], ids_of[g]
+            f, c, ids = int(frames[g]), obs.cameras[cams[g]], ids_of(g)
             msg = (f"{where(f, c)}: nearly degenerate control points {id_list(ids)} "
                    f"(condition number {lin.condition[g]:.3g}, rho = {lin.rho[g]:.3g} beyond the 1/6 "
                    f"of Eq. 1.6); calibrated, but the result may be poor")
@@ -448,7 +453,7 @@ class Calibrator:
         return ResidualTable(frame=frames[g], camera=np.array(obs.cameras, dtype=object)[cams[g]],
                              id=np.array(obs.ids, dtype=object)[obs.point[rows]], role=role,
                              x=obs.xy[rows, 0], y=obs.xy[rows, 1], rx=res[:, 0], ry=res[:, 1],
-                             radius=radius, radius_norm=radius / f, used=use_row[rows])
+                             radius=radius, radius_norm=radius / f, used=use_row[rows], slot=g)
 
     def _refit_excluded(self, obs, codes, result) -> float:
         """Estimate the positions of excluded control points from all their observations."""
@@ -492,8 +497,7 @@ class Calibrator:
             # residuals of this point's observations against its fitted position
             sel = (r.id.astype(str) == name)
             if sel.any():
-                keyset = {(int(f), str(c)): j for j, (f, c) in enumerate(zip(result.frames, result.camera))}
-                gi = np.array([keyset[(int(f), str(c))] for f, c in zip(r.frame[sel], r.camera[sel])])
+                gi = r.slot[sel]
                 k = cen = None
                 if result.distortion:
                     k = np.array([result.distortion[c] for c in result.cameras])[result.camera_codes[gi]]

@@ -190,7 +190,7 @@ def read_calibration_table(path: str | Path):
     res = CalibrationResult(frames=t["frame"].astype(int), camera_codes=codes.astype(int),
                             cameras=[str(n) for n in names], b=b, status=np.asarray(status, dtype=object),
                             linear=None, n_control=np.zeros(len(t), dtype=int),
-                            control_ids=[()] * len(t), residuals=None, issues=[])
+                            used_points=np.full((len(t), 1), -1), id_names=[], residuals=None, issues=[])
     if "k1" in t:
         nk = 2 if "k2" in t else 1
         for j, n in enumerate(names):

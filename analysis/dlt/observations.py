@@ -78,7 +78,8 @@ class Observations:
         extra = sorted(set(idcol.tolist()) - set(known))
         names = known + extra
         code = {n: i for i, n in enumerate(names)}
-        point = np.array([code[i] for i in idcol.tolist()], dtype=int)
+        uniq, inverse = np.unique(idcol, return_inverse=True)
+        point = np.array([code[str(u)] for u in uniq], dtype=int)[inverse].reshape(-1)
         role = np.full(len(names), LANDMARK, dtype=int)
         XYZ = np.full((len(names), 3), np.nan)
         for n, v in control.items():

@@ -203,7 +203,7 @@ def _empty_residuals():
     e = np.zeros(0)
     o = np.zeros(0, dtype=object)
     return ResidualTable(frame=e.astype(int), camera=o, id=o, role=o, x=e, y=e, rx=e, ry=e, radius=e,
-                         radius_norm=e, used=e.astype(bool))
+                         radius_norm=e, used=e.astype(bool), slot=e.astype(int))
 
 
 def run_synth(args) -> int:

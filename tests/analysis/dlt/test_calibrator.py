@@ -27,7 +27,8 @@ def test_residual_table_has_the_features_of_the_diagnosis():
     rec, obs = recording()
     res = Calibrator().fit(obs)
     r = res.residuals
-    n_used = sum(len(ids) for ids in res.control_ids)
+    n_used = int(np.sum(res.used_points >= 0))
+    assert len(res.ids_of(0)) == res.n_control[0]
     assert r.used.sum() == n_used and len(r.control.vector()) == 2 * len(r.control)
     assert set(np.unique(r.role)) == {"control", "check"}               # checkpoints predicted, not used
     assert np.all(r.radius >= 0) and np.all(r.radius_norm > 0) and np.all(r.radius_norm < 1)
