@@ -138,14 +138,11 @@ def _solve(A, r, C, method, rcond):
         v = V[:, :, 0]
         with np.errstate(divide="ignore", invalid="ignore"):
             b_s = -v[:, :11] / v[:, 11:12]
-    else:
-        lA, VA = np.linalg.eigh(G[:, :11, :11])
-        with np.errstate(divide="ignore", invalid="ignore"):
-            coef = np.einsum("nki,nk->ni", VA, G[:, :11, 11]) / lA
-        coef = np.where(lA > (rcond * lA[:, -1:]) ** 2, coef, 0.0)
-        b_s = np.einsum("nik,nk->ni", VA, coef)
     with np.errstate(divide="ignore", invalid="ignore"):
         slow = ~(sA[:, 10] > SQUARING_SAFE * sA[:, 0])
+    if method == "ls":                       # normal equations A^T A b = A^T r (regular rows only)
+        G11 = np.where(slow[:, None, None], np.eye(11), G[:, :11, :11])
+        b_s = np.linalg.solve(G11, G[:, :11, 11:12])[..., 0]
     if np.any(slow):
         sC[slow], sA[slow], b_s[slow] = _solve_svd(A[slow], r[slow], C[slow], method, rcond)
     return sC, sA, b_s
