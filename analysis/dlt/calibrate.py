@@ -265,7 +265,7 @@ def calibrate(XYZ: np.ndarray, xy: np.ndarray, mask: np.ndarray | None = None, *
     b = np.where(usable[:, None], b, np.nan)
 
     mask0 = mask0[:, :P_in]
-    residuals = reprojection_residuals(b_s, sc, XYZ0, xy0, mask0)
+    residuals = reprojection_residuals(b_s, sc, XYZ0, xy0)
     return Calibrations(b=b, status=status, n_points=n_points, singular_values=sC,
                         singular_values_A=sA, condition=condition, bound_coefficient=K,
                         eps=eps, error_bound=error_bound, bound_valid=bound_valid,
@@ -273,12 +273,11 @@ def calibrate(XYZ: np.ndarray, xy: np.ndarray, mask: np.ndarray | None = None, *
                         rho=rho)
 
 
-def reprojection_residuals(b_scaled: np.ndarray, sc: Scaling, XYZ: np.ndarray, xy: np.ndarray,
-                           mask: np.ndarray) -> np.ndarray:
+def reprojection_residuals(b_scaled: np.ndarray, sc: Scaling, XYZ: np.ndarray, xy: np.ndarray) -> np.ndarray:
     """Measured minus model image coordinates (N, P, 2), computed in the scaled frame.
 
-    Points outside ``mask`` get residuals too (their prediction by this
-    calibration: a check of points not used), NaN only where data are missing.
+    Every point with data gets a residual, also those not used for the
+    calibration (their prediction: a check); NaN only where data are missing.
     """
     with np.errstate(invalid="ignore", divide="ignore"):
         pred = project(b_scaled, sc.objects(XYZ))

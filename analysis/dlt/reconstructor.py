@@ -19,7 +19,7 @@ import numpy as np
 
 from .calibrator import CalibrationResult
 from .issues import Issue, id_list, where
-from .observations import CHECK, CONTROL, Observations, gather, group
+from .observations import CHECK, CONTROL, Observations, group
 from .reconstruct import METHODS, reconstruct
 from .smoothing import TrajectorySmoothing
 

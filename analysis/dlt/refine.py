@@ -218,7 +218,7 @@ def refine(lin: Calibrations, XYZ: np.ndarray, xy: np.ndarray, *, constraint: bo
 def _residuals_all(b_s, sc, XYZ, xy, k, groups, cs):
     """Measured minus model (N, P, 2) in image units for every point with data."""
     if k.shape[1] == 0:
-        return reprojection_residuals(b_s, sc, XYZ, xy, None)
+        return reprojection_residuals(b_s, sc, XYZ, xy)
     with np.errstate(invalid="ignore", divide="ignore"):
         pred = project_distorted(b_s, sc.objects(XYZ), k[groups], cs)
         return (sc.images(xy) - pred) * sc.half_range[:, None, None]

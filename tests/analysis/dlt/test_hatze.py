@@ -1,6 +1,5 @@
 """The Hatze relation (Eq. 1.2 = 6.3) and the constrained calibration (abstract 6.2)."""
 import numpy as np
-import pytest
 
 from analysis.dlt import calibrate as cal
 from analysis.dlt import hatze, rig
