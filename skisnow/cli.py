@@ -24,6 +24,7 @@ COMMAND_MODULES = [
     "material",
     "motion",
     "friction",
+    "dlt",
 ]
 
 USER_ERRORS = (ValueError, FileNotFoundError, FileExistsError, KeyError)

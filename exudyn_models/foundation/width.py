@@ -19,6 +19,7 @@ the midpoint rule on n equal strips.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -54,6 +55,12 @@ def contact_segment(e0: np.ndarray, t: np.ndarray, w: np.ndarray, two_sided: boo
     return ya, yb
 
 
+@lru_cache(maxsize=32)
+def gauss_legendre(n: int) -> tuple[np.ndarray, np.ndarray]:
+    """Nodes and weights of n-point Gauss-Legendre quadrature on [-1, 1] (cached)."""
+    return np.polynomial.legendre.leggauss(n)
+
+
 def contact_segment_integral(law: SnowLaw, e0, t, w, n_points: int | None = None) -> WidthIntegral:
     """F, M and derivatives for a memoryless law, Gauss-Legendre on the contact segment.
 
@@ -64,7 +71,7 @@ def contact_segment_integral(law: SnowLaw, e0, t, w, n_points: int | None = None
     e0, t, w = (np.asarray(a, dtype=float) for a in (e0, t, w))
     ya, yb = contact_segment(e0, t, w, law.two_sided)
     n_points = n_points or law.quadrature_points
-    xi, wq = np.polynomial.legendre.leggauss(n_points)
+    xi, wq = gauss_legendre(n_points)
     cuts = [ya]
     with np.errstate(divide="ignore", invalid="ignore"):
         for eb in sorted(law.breakpoints()):
