@@ -188,6 +188,7 @@ class SkiSystem:
         full = np.asarray(self.mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
         full[: self.n_coordinates] = q0
         self.mbs.systemData.SetODE2Coordinates(full, configuration=exu.ConfigurationType.Initial)
+        exu.SetWriteToConsole(False)   # a failed solve is reported by us, not printed by Exudyn
         try:
             ok = self.mbs.SolveStatic(self.settings)
             message = "" if ok else "Newton did not converge"
@@ -196,4 +197,6 @@ class SkiSystem:
             if "rolled over its edge" in text:
                 text = "the ski rolled over its edge (the running surface turned ~90 deg from the snow)"
             ok, message = False, f"{type(exc).__name__}: {text.splitlines()[0] if text else ''}"
+        finally:
+            exu.SetWriteToConsole(True)
         return bool(ok), self.coordinates(), message
