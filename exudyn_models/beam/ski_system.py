@@ -113,6 +113,7 @@ class SkiSystem:
             raise ValueError(f"the load's boot half length {load.half_length} m differs from the mesh's "
                              f"{self.boot_half_length} m")
         self.load, self.edge_angle = load, float(edge_angle)
+        self.foundation.law = self.snow.at_edge_angle(self.edge_angle)
         n0 = self.normal_at_binding
         loads = np.zeros((len(self.boot_maps), 9))
         f = np.array([load.Fz]) if load.is_point_load else load.line_load(self.boot_maps.x)
@@ -188,7 +189,7 @@ class SkiSystem:
         full = np.asarray(self.mbs.systemData.GetODE2Coordinates(configuration=exu.ConfigurationType.Initial))
         full[: self.n_coordinates] = q0
         self.mbs.systemData.SetODE2Coordinates(full, configuration=exu.ConfigurationType.Initial)
-        exu.SetWriteToConsole(False)   # a failed solve is reported by us, not printed by Exudyn
+        exu.config.printToConsole = False   # a failed solve is reported by us, not printed by Exudyn
         try:
             ok = self.mbs.SolveStatic(self.settings)
             message = "" if ok else "Newton did not converge"
@@ -198,5 +199,5 @@ class SkiSystem:
                 text = "the ski rolled over its edge (the running surface turned ~90 deg from the snow)"
             ok, message = False, f"{type(exc).__name__}: {text.splitlines()[0] if text else ''}"
         finally:
-            exu.SetWriteToConsole(True)
+            exu.config.printToConsole = True
         return bool(ok), self.coordinates(), message

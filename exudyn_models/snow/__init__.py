@@ -12,6 +12,27 @@ from .shear import ShearLimit
 LAWS = {"elastic": ElasticSnow, "nonlinear": NonlinearSnow, "hypoplastic": HypoplasticSnow}
 
 
+def snow_law_from_file(path) -> SnowLaw:
+    """A law from a JSON file: ``{"law": "elastic", "k": ...}``, ``{"law": "hypoplastic", ...}`` or the
+    penetration-test fit written by ``skisnow material snowtest --law-json`` (``"law": "nonlinear"``)."""
+    import json
+    from pathlib import Path
+
+    path = Path(path)
+    try:
+        doc = json.loads(path.read_text(encoding="utf-8"))
+    except (OSError, json.JSONDecodeError) as exc:
+        raise ValueError(f"{path}: cannot read a snow law ({exc})") from None
+    name = doc.get("law")
+    try:
+        if name == "nonlinear" and "c1" in doc:
+            return NonlinearSnow.from_fit(doc)
+        constants = {k: v for k, v in doc.items() if k != "law"}
+        return snow_law(name, **constants)
+    except ValueError as exc:
+        raise ValueError(f"{path}: {exc}") from None
+
+
 def snow_law(name: str, **constants) -> SnowLaw:
     """A snow law by name ('elastic', 'nonlinear', 'hypoplastic') with its SI constants."""
     try:
@@ -24,5 +45,5 @@ def snow_law(name: str, **constants) -> SnowLaw:
         raise ValueError(f"snow law '{name}': {exc}") from None
 
 
-__all__ = ["LAWS", "ElasticSnow", "HypoplasticSnow", "NonlinearSnow", "ShearLimit", "SnowLaw",
+__all__ = ["snow_law_from_file", "LAWS", "ElasticSnow", "HypoplasticSnow", "NonlinearSnow", "ShearLimit", "SnowLaw",
            "SnowMemory", "snow_law"]

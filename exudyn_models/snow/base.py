@@ -65,6 +65,10 @@ class SnowLaw:
         """
         return 0.0
 
+    def at_edge_angle(self, edge_angle: float) -> "SnowLaw":
+        """The law for a ski edged at ``edge_angle`` [rad]; laws that do not depend on it return self."""
+        return self
+
     def breakpoints(self) -> tuple[float, ...]:
         """Penetrations e > 0 [m] where p(e) has a kink; the width integral is split there."""
         return ()

@@ -26,7 +26,7 @@ class NonlinearSnow(SnowLaw):
     name = "nonlinear"
     quadrature_points = 2
 
-    def __init__(self, a: float, b: float, *, ramp: float = 1e-4):
+    def __init__(self, a: float, b: float, *, ramp: float = 1e-4, coefficients: dict | None = None):
         self.a = float(a)
         if not (self.a >= 0 and np.isfinite(self.a)):
             raise ValueError(f"NonlinearSnow: a must be >= 0, got {a}")
@@ -34,6 +34,7 @@ class NonlinearSnow(SnowLaw):
         self.ramp = float(ramp)
         if self.ramp < 0:
             raise ValueError(f"NonlinearSnow: ramp must be >= 0, got {ramp}")
+        self.coefficients = coefficients   # c1..c4, hardness: then a follows the edge angle
 
     @classmethod
     def from_coefficients(cls, c1: float, c2: float, c3: float, c4: float, *,
@@ -41,7 +42,36 @@ class NonlinearSnow(SnowLaw):
         """From the seed's regression (abstract 6.5), all arguments in consistent SI units:
         hardness H [N/m^3], edge angle beta [rad], c1 [Pa/rad], c2 [m], c3 [m/rad^2], c4 [-]."""
         a = c1 * edge_angle + c2 * hardness + c3 * edge_angle ** 2 * hardness
-        return cls(a=a, b=c4 * hardness, ramp=ramp)
+        coefficients = dict(c1=c1, c2=c2, c3=c3, c4=c4, hardness=hardness)
+        return cls(a=max(a, 0.0), b=c4 * hardness, ramp=ramp, coefficients=coefficients)
+
+    @classmethod
+    def from_fit(cls, fit, *, edge_angle: float = 0.0, hardness: float | None = None,
+                 ramp: float = 1e-4) -> "NonlinearSnow":
+        """From a penetration-test fit (``analysis.material.snow_penetration.SnowLawFit`` or its
+        ``to_dict()`` / JSON: keys c1..c4 in SI, ``hardness`` [N/m^3], ``extra_terms``)."""
+        d = fit.to_dict() if hasattr(fit, "to_dict") else dict(fit)
+        if d.get("law") not in (None, "nonlinear"):
+            raise ValueError(f"not a nonlinear snow law: law = {d.get('law')!r}")
+        extra = d.get("extra_terms") or {}
+        if extra:
+            raise ValueError(f"the fit has terms beyond p = a + b e ({sorted(extra)}); "
+                             "NonlinearSnow holds only c1..c4")
+        missing = [k for k in ("c1", "c2", "c3", "c4") if k not in d]
+        if missing:
+            raise ValueError(f"the snow-law file lacks {missing}")
+        H = d.get("hardness") if hardness is None else hardness
+        if H is None:
+            raise ValueError("the snow hardness H [N/m^3] is needed (give hardness=...)")
+        return cls.from_coefficients(d["c1"], d["c2"], d["c3"], d["c4"], hardness=float(H),
+                                     edge_angle=edge_angle, ramp=ramp)
+
+    def at_edge_angle(self, edge_angle: float) -> "NonlinearSnow":
+        if self.coefficients is None:
+            return self
+        c = self.coefficients
+        return NonlinearSnow.from_coefficients(c["c1"], c["c2"], c["c3"], c["c4"], hardness=c["hardness"],
+                                               edge_angle=abs(edge_angle), ramp=self.ramp)
 
     def pressure(self, e, state=None):
         e = np.asarray(e, dtype=float)

@@ -178,6 +178,8 @@ def solve_static(system: SkiSystem, load: BootLoad, edge_angle: float = 0.0, *,
     """
     system.set_loads(load, edge_angle)
     ok, q, message = system.solve_static(initial)
+    if not ok and load.Fz > 0:
+        ok, q, message = _continuation(system, load, edge_angle, message)
     if not ok:
         raise ConvergenceError(f"static solve failed (Fz = {load.Fz:.1f} N, edge angle "
                                f"{np.degrees(edge_angle):.2f} deg, snow {system.snow.describe()}): {message}")
@@ -188,6 +190,21 @@ def solve_static(system: SkiSystem, load: BootLoad, edge_angle: float = 0.0, *,
         raise ConvergenceError(f"the snow carries {carried_z:.3f} N normal to its surface but "
                                f"{applied_z:.3f} N are applied: not in equilibrium")
     return sol
+
+
+def _continuation(system: SkiSystem, load: BootLoad, edge_angle: float, first_failure: str,
+                  steps: int = 8) -> tuple[bool, np.ndarray, str]:
+    """Load continuation after a failed direct solve: raise Fz in steps from a light load,
+    each step starting from the last.  Returns (converged, coordinates, message)."""
+    q = None
+    for i in range(1, steps + 1):
+        step = BootLoad(load.Fz * i / steps, load.My * i / steps, load.half_length)
+        system.set_loads(step, edge_angle)
+        ok, q_new, message = system.solve_static(q)
+        if not ok:
+            return False, q_new, f"{first_failure}; load continuation failed at {i}/{steps} of the load: {message}"
+        q = q_new
+    return True, q, ""
 
 
 def solve_for_edging_torque(system: SkiSystem, load: BootLoad, Mx: float, *,

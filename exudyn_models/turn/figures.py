@@ -27,8 +27,7 @@ def pressure_map(surface, path: str | Path, title: str = "") -> Path:
     fig, ax = plt.subplots(figsize=(9, 3.2))
     top = max(float(P.max()) / 1e3, 1e-9)
     levels = np.linspace(0, top, 12)[1:]
-    cmap = plt.get_cmap("viridis").copy()
-    cmap.set_under("white")
+    cmap = plt.get_cmap("viridis").with_extremes(under="white")
     filled = ax.contourf(X, Y * 1e3, P / 1e3, levels=np.linspace(top / 200, top, 41), cmap=cmap, extend="min")
     ax.contour(X, Y * 1e3, P / 1e3, levels=levels, colors="k", linewidths=0.4)
     ax.plot(surface.x, surface.w * 1e3, "k", lw=1.5)

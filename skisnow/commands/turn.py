@@ -27,6 +27,8 @@ def register(subparsers) -> None:
     p.add_argument("--slope", type=float, default=20.0, help="slope inclination alpha [deg] (default 20)")
     p.add_argument("--mass", type=float, default=80.0, help="skier mass with equipment [kg] (default 80)")
     p.add_argument("--snow-k", type=float, default=SEED_K, help=f"snow hardness k [N/m^3] (default {SEED_K:g})")
+    p.add_argument("--snow-law", help="a snow-law JSON file (e.g. from 'skisnow material snowtest --law-json'); "
+                                      "replaces --snow-k")
     p.add_argument("--shear-limit", type=float, default=None,
                    help="ultimate shear pressure of the snow [Pa] (abstract 6.5: 50e3 to 400e3)")
     p.add_argument("--model", choices=("exudyn", "seed"), default="exudyn",
@@ -70,12 +72,12 @@ def _conditions(args):
 
 def run_turn(args) -> int:
     from analysis.turns import NoCarvedTurnError, turn_radius_hard, turn_radius_soft
-    from exudyn_models.snow import ElasticSnow, ShearLimit
+    from exudyn_models.snow import ElasticSnow, ShearLimit, snow_law_from_file
     from exudyn_models.solvers import ConvergenceError
     from exudyn_models.turn import CarvedTurnSolver
 
     ski = _ski(args.ski)
-    snow = ElasticSnow(args.snow_k)
+    snow = snow_law_from_file(args.snow_law) if args.snow_law else ElasticSnow(args.snow_k)
     shear = ShearLimit(args.shear_limit) if args.shear_limit is not None else None
     conditions = _conditions(args)
     started = time.perf_counter()
@@ -90,7 +92,9 @@ def run_turn(args) -> int:
             print(f"skisnow: no carved turn: {exc}", file=sys.stderr)
         return 1
     out = turn.to_dict()
-    out.update(ski=ski.name, model=args.model, snow_k=args.snow_k, seconds=time.perf_counter() - started)
+    out.update(ski=ski.name, model=args.model, snow=snow.describe(), seconds=time.perf_counter() - started)
+    if not args.snow_law:
+        out["snow_k"] = args.snow_k
     if conditions.traverse is not None:
         R, D = ski.sidecut_radius, ski.sidecut_depth
         out["r_hard"] = float(turn_radius_hard(R, turn.edge_angle))
@@ -109,7 +113,7 @@ def run_turn(args) -> int:
 def _row(d: dict) -> str:
     beta = "schuss" if d["traverse_deg"] is None else f"beta = {d['traverse_deg']:g} deg"
     lines = [f"ski {d['ski']}, v = {d['speed']:g} m/s, {beta}, slope {d['slope_deg']:g} deg, m = {d['mass']:g} kg, "
-             f"k = {d['snow_k']:.3g} N/m^3 ({d['model']} model)"]
+             f"snow {d['snow']} ({d['model']} model)"]
     lines.append(f"  L = {d['L']:.0f} N   Fz = T = {d['Fz']:.0f} N   Mx = {d['Mx']:.2f} N m   "
                  f"phi = {d['phi_deg']:.2f} deg   r = " + ("inf" if d["r"] is None else f"{d['r']:.2f} m"))
     if d["traverse_deg"] is not None:
