@@ -56,11 +56,12 @@ class TableReproduction:
 
 
 def _cell(ours, seed, fmt) -> str:
+    """'ours (seed) difference': relative in % for quantities, absolute for ratios below 1.5."""
     if ours is None:
         return f"{'--':>8} ({seed:{fmt}})".rjust(22)
-    diff = (ours - seed) / seed * 100 if fmt != ".2f" or abs(seed) > 1.5 else ours - seed
-    unit = "%" if fmt != ".2f" or abs(seed) > 1.5 else ""
-    return f"{ours:{fmt}} ({seed:{fmt}}) {diff:+.1f}{unit}".rjust(22)
+    if abs(seed) > 1.5:
+        return f"{ours:{fmt}} ({seed:{fmt}}) {(ours - seed) / seed * 100:+.1f}%".rjust(22)
+    return f"{ours:{fmt}} ({seed:{fmt}}) {ours - seed:+.2f}".rjust(22)
 
 
 def seed_cells() -> list[dict]:
