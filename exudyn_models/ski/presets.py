@@ -58,18 +58,19 @@ RECONSTRUCTION = {
 
 
 def tab_5_1_ski(name: str, *, exponent: float, plateau: float, ends_factor: float, camber: float,
-                mount_offset: float, width_offset: float) -> Ski:
+                mount_offset: float, width_offset: float, radius: float | None = None) -> Ski:
     """Ski A or B of Tab. 5.1 with the given shape of the reconstruction.
 
     L = 1.60 m, l = 1.79 m, R and mass of Tab. 5.1; widths at tail and shovel
     (plus ``width_offset`` [m]) with the waist that gives R; EI a bell with the
     table's max and mean, bell ``exponent`` and ``plateau`` [m] half-width, end
     values scaled by ``ends_factor``; camber height [m]; the binding at
-    ``mount_offset`` [m] from the middle of the contact length.
+    ``mount_offset`` [m] from the middle of the contact length; ``radius`` [m]
+    replaces Tab. 5.1's ski radius (a design variant with another waist).
     """
     t = TAB_5_1[name]
     L = 1.60
-    D = L ** 2 / (8.0 * t["R"])
+    D = L ** 2 / (8.0 * (t["R"] if radius is None else radius))
     tail, shovel = t["tail"] + width_offset, t["shovel"] + width_offset
     tail_end, shovel_end = (e * ends_factor for e in t["EI_ends"])
     return ski_from_summary(

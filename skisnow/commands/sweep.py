@@ -7,7 +7,7 @@ import sys
 
 # Modules that register study models; a missing module is skipped (not every
 # install carries every domain), any other import error is reported.
-STUDY_MODEL_MODULES = ("exudyn_models.studies",)
+STUDY_MODEL_MODULES = ("exudyn_models.turn.study",)
 
 
 def load_study_models() -> dict[str, str]:

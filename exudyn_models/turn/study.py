@@ -1,0 +1,143 @@
+"""The carved turn as a study model for ``skisnow sweep`` (analysis.studies).
+
+One point is one quasi-static carved turn (Sec. 5.2) of a ski design on a snow
+in a skiing situation.  Design parameters: the ski (preset), its sidecut radius
+(skis A and B of Tab. 5.1 are rebuilt with another waist), EI and GJ scale
+factors, camber and binding position (skis A and B), the snow hardness k and
+its ultimate shear pressure, speed, mass, slope and traverse angle.  A point
+whose turn has no carved solution, or does not converge, is returned with
+``converged = False`` and the reason.
+
+The built model is cached per process (per ski design and snow); every turn
+starts from the same initial state, so results do not depend on which worker
+ran which points before.
+"""
+from __future__ import annotations
+
+import math
+from functools import lru_cache
+
+import numpy as np
+
+from analysis.studies import StudyModel, StudyOutput, StudyParameter, register_model
+from analysis.turns import NoCarvedTurnError, turn_radius_hard
+
+from ..ski import PRESETS, preset
+from ..ski.presets import RECONSTRUCTION, tab_5_1_ski
+from ..snow import ElasticSnow, ShearLimit
+from ..solvers import ConvergenceError
+from .carved_turn import CarvedTurnSolver, TurnConditions
+
+
+@lru_cache(maxsize=16)
+def _ski(name: str, sidecut_radius: float, camber: float, binding_shift: float, EI_scale: float, GJ_scale: float):
+    if name in RECONSTRUCTION and (sidecut_radius > 0 or camber >= 0 or binding_shift != 0):
+        shape = dict(RECONSTRUCTION[name])
+        if camber >= 0:
+            shape["camber"] = camber
+        shape["mount_offset"] += binding_shift
+        ski = tab_5_1_ski(name, **shape, radius=sidecut_radius if sidecut_radius > 0 else None)
+    elif sidecut_radius > 0 or camber >= 0 or binding_shift != 0:
+        raise ValueError(f"sidecut_radius, camber and binding_shift can be changed for skis "
+                         f"{sorted(RECONSTRUCTION)} only, not '{name}'")
+    else:
+        ski = preset(name)
+    return ski.scaled(EI=EI_scale, GJ=GJ_scale) if (EI_scale, GJ_scale) != (1.0, 1.0) else ski
+
+
+@lru_cache(maxsize=8)
+def _solver(ski_key: tuple, snow_k: float, shear_limit: float, model: str, elements: int) -> CarvedTurnSolver:
+    return CarvedTurnSolver(_ski(*ski_key), ElasticSnow(snow_k), model=model, elements=elements,
+                            shear_limit=ShearLimit(shear_limit))
+
+
+def evaluate(point: dict) -> dict:
+    """One carved turn; see the module docstring for the parameters."""
+    ski_key = (point["ski"], float(point["sidecut_radius"]), float(point["camber"]),
+               float(point["binding_shift"]), float(point["EI_scale"]), float(point["GJ_scale"]))
+    solver = _solver(ski_key, float(point["snow_k"]), float(point["shear_limit"]), point["model"],
+                     int(point["elements"]))
+    conditions = TurnConditions.from_degrees(point["mass"], point["speed"], point["slope_deg"],
+                                             point["traverse_deg"])
+    try:
+        turn = solver.solve(conditions)
+    except (NoCarvedTurnError, ConvergenceError) as exc:
+        return {"converged": False, "reason": str(exc)}
+    run = turn.running
+    ski = solver.ski
+    return {"r": turn.radius, "phi_deg": math.degrees(turn.edge_angle), "Fz": turn.Fz, "Mx": turn.Mx,
+            "L": turn.lateral, "contact_ratio": run.contact_ratio, "max_pressure": run.max_pressure,
+            "max_penetration": run.max_penetration, "penetration_depth": run.penetration_depth(),
+            "skid": bool(turn.exceeds_shear_limit), "ski_radius": ski.sidecut_radius,
+            "r_hard": float(turn_radius_hard(ski.sidecut_radius, turn.edge_angle)), "converged": True}
+
+
+def _howe_curves(columns: dict) -> list:
+    """Howe's r_hard = R cos(phi) (Eq. 5.3) per ski radius in the results, and r_soft (Eq. 5.4)
+    with the model's penetration depth along the points."""
+    from analysis.turns import turn_radius_soft
+
+    curves = []
+    radii = np.asarray(columns.get("ski_radius", []), dtype=float)
+    phi = np.asarray(columns.get("phi_deg", []), dtype=float)
+    depth = np.asarray(columns.get("penetration_depth", []), dtype=float)
+    ok = np.isfinite(radii) & np.isfinite(phi)
+    for R in sorted(set(np.round(radii[ok], 3))):
+        grid = np.linspace(0.0, 85.0, 171)
+        curves.append((grid.tolist(), (R * np.cos(np.radians(grid))).tolist(), f"Howe r_hard, R = {R:g} m"))
+        sel = ok & np.isclose(radii, R, atol=1e-3) & np.isfinite(depth)
+        if sel.sum() >= 2:
+            order = np.argsort(phi[sel])
+            p, e = phi[sel][order], depth[sel][order]
+            D = 1.6 ** 2 / (8 * R)
+            soft = turn_radius_soft(R, D, e, np.radians(p))
+            curves.append((p.tolist(), np.asarray(soft).tolist(), f"Howe r_soft (Eq. 5.4, model e), R = {R:g} m"))
+    return curves
+
+
+CARVED_TURN = register_model(StudyModel(
+    name="carved_turn",
+    evaluate=evaluate,
+    version="1",
+    description="quasi-static carved turn of a flexible ski on elastic snow (seed Sec. 5.2)",
+    parameters=(
+        StudyParameter("ski", "A", kind="choice", choices=tuple(sorted(PRESETS)), description="ski preset"),
+        StudyParameter("speed", 9.0, "m/s", 0.0, 40.0),
+        StudyParameter("mass", 80.0, "kg", 1.0, 300.0),
+        StudyParameter("slope_deg", 20.0, "deg", 0.0, 60.0),
+        StudyParameter("traverse_deg", 90.0, "deg", 1.0, 180.0, description="beta (Sec. 5.2)"),
+        StudyParameter("snow_k", 6.25e6, "N/m^3", 1e5, 1e11, description="snow hardness k (Eq. 5.6)"),
+        StudyParameter("shear_limit", 200e3, "Pa", 1e3, 2e6, description="ultimate shear pressure (6.5)"),
+        StudyParameter("sidecut_radius", 0.0, "m", 0.0, 100.0, description="0: the preset's own"),
+        StudyParameter("EI_scale", 1.0, "", 0.05, 20.0),
+        StudyParameter("GJ_scale", 1.0, "", 0.05, 20.0),
+        StudyParameter("camber", -1.0, "m", -1.0, 0.02, description="camber height; -1: the preset's own"),
+        StudyParameter("binding_shift", 0.0, "m", -0.2, 0.2, description="binding moved forward (+)"),
+        StudyParameter("model", "exudyn", kind="choice", choices=("exudyn", "seed")),
+        StudyParameter("elements", 32, "", 8, 128, kind="int"),
+    ),
+    outputs=(
+        StudyOutput("r", "m", description="turn radius"),
+        StudyOutput("phi_deg", "deg", description="edge angle, Eq. 5.11"),
+        StudyOutput("Fz", "N", description="total force T = Fz, Eq. 5.13"),
+        StudyOutput("Mx", "N m", description="edging torque"),
+        StudyOutput("L", "N", description="lateral force, Eq. 5.10"),
+        StudyOutput("contact_ratio", "", description="A_c / A (Tab. 5.4)"),
+        StudyOutput("max_pressure", "Pa"),
+        StudyOutput("max_penetration", "m"),
+        StudyOutput("penetration_depth", "m", description="e of Eq. 5.4"),
+        StudyOutput("skid", kind="bool", description="max pressure above the shear limit"),
+        StudyOutput("ski_radius", "m", description="R of the ski, Eq. 5.2"),
+        StudyOutput("r_hard", "m", description="Howe, Eq. 5.3"),
+        StudyOutput("converged", kind="bool"),
+    ),
+    plots=(
+        {"kind": "scatter", "x": "phi_deg", "y": "r", "by": "ski", "reference": "howe",
+         "title": "turn radius against edge angle, with Howe's r_hard and r_soft"},
+        {"kind": "scatter", "x": "speed", "y": "max_pressure", "by": "ski",
+         "title": "maximum pressure against speed"},
+        {"kind": "boundary", "x": "phi_deg", "y": "snow_k", "flag": "skid", "band": [40.0, 70.0],
+         "band_label": "Brown: hold/skid switch between 40 and 70 deg", "logy": True},
+    ),
+    references={"howe": _howe_curves},
+))
