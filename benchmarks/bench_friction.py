@@ -100,17 +100,22 @@ def main() -> int:
 
     if "--quick" in sys.argv:
         return 0
-    print("\ncoverage of the intervals, 200 noisy straight runs (issue 4, test 3):", file=sys.stderr)
-    for warm in (False, True):
+    # the Monte-Carlo studies run on the sweep executor (dask.distributed, issue 7)
+    from analysis.studies import ClusterMap
+
+    print("\ncoverage of the intervals, 200 noisy straight runs (issue 4, test 3), on a 2-worker Dask cluster:",
+          file=sys.stderr)
+    with ClusterMap(workers=2) as cluster_map:
+        for warm in (False, True):
+            t0 = time.perf_counter()
+            cov = straight_run_coverage(200, seed=1, warm_start=warm, map=cluster_map)
+            print(f"\n200 straight runs, {'warm start at the noise-free optimum' if warm else 'default start values'}"
+                  f" ({time.perf_counter() - t0:.1f} s):")
+            print(cov.summary())
         t0 = time.perf_counter()
-        cov = straight_run_coverage(200, seed=1, warm_start=warm, progress=True)
-        print(f"\n200 straight runs, {'warm start at the noise-free optimum' if warm else 'default start values'}"
-              f" ({time.perf_counter() - t0:.1f} s):")
+        cov = traverse_coverage(100, seed=1, map=cluster_map)
+        print(f"\n100 upright traverses fitted with reynolds_drag, default starts ({time.perf_counter() - t0:.1f} s):")
         print(cov.summary())
-    t0 = time.perf_counter()
-    cov = traverse_coverage(100, seed=1, progress=True)
-    print(f"\n100 upright traverses fitted with reynolds_drag, default starts ({time.perf_counter() - t0:.1f} s):")
-    print(cov.summary())
     return 0
 
 

@@ -293,3 +293,37 @@ def _progress(total: int, initial: int, label: str, enabled: bool):
 
     return tqdm(total=total, initial=initial, desc=label, unit="pt", file=sys.stderr,
                 disable=not enabled, dynamic_ncols=True, mininterval=0.5)
+
+
+class ClusterMap:
+    """``map(function, items)`` on the sweep's Dask executor, results in item order.
+
+    For studies whose items are not sweep points (e.g. the Monte-Carlo coverage of
+    the friction intervals, ``analysis.pointmass.coverage``): the same cluster
+    (``connect``: a LocalCluster that starts by itself, or ``scheduler``) and the
+    same worker-import check as :func:`run_points`.  Use it as a context manager::
+
+        with ClusterMap(workers=2) as cmap:
+            coverage(..., map=cmap)
+    """
+
+    def __init__(self, scheduler=None, workers: int | None = None):
+        self.scheduler, self.workers = scheduler, workers
+        self._context = None
+        self.client = None
+
+    def __enter__(self) -> "ClusterMap":
+        self._context = connect(self.scheduler, self.workers)
+        self.client = self._context.__enter__()
+        return self
+
+    def __exit__(self, *exc):
+        return self._context.__exit__(*exc)
+
+    def __call__(self, function: Callable, items) -> list:
+        if self.client is None:
+            raise ExecutorError("ClusterMap must be used inside 'with ClusterMap(...) as cmap:'")
+        check_workers_import(self.client, function)
+        items = list(items)
+        futures = self.client.map(function, items, pure=False)
+        return self.client.gather(futures)

@@ -94,12 +94,24 @@ def test_the_fmu_runs_with_its_bundled_packages_only(fmus, tmp_path):
     assert os.sep + "resources" + os.sep in origin and not origin.startswith(str(project_root()))
 
 
+# an importing Python without skisnow installed (the test venv has it installed in editable mode)
+WITHOUT_SKISNOW = r"""
+import sys
+class NotInstalled:
+    def find_spec(self, name, path=None, target=None):
+        if name.split(".")[0] in {"fmu_wrappers", "exudyn_models", "analysis", "skisnow"}:
+            raise ModuleNotFoundError(f"No module named '{name}'", name=name)
+        return None
+sys.meta_path.insert(0, NotInstalled())
+""" + ISOLATED
+
+
 def test_an_unbundled_fmu_needs_skisnow_installed(tmp_path):
     path = build_fmu("mass_spring", tmp_path, bundle=False)
     with zipfile.ZipFile(path) as z:
         assert not any(n.startswith("resources/fmu_wrappers/") for n in z.namelist())
     env = {k: v for k, v in os.environ.items() if k != "PYTHONPATH"}
-    out = subprocess.run([sys.executable, "-I", "-c", ISOLATED, str(path)], cwd=tmp_path,
+    out = subprocess.run([sys.executable, "-I", "-c", WITHOUT_SKISNOW, str(path)], cwd=tmp_path,
                          capture_output=True, text=True, env=env, timeout=120)
     assert out.returncode != 0
     assert "No module named 'fmu_wrappers'" in out.stdout + out.stderr

@@ -29,8 +29,10 @@ class SmoothCurve:
     """
 
     def __init__(self, x, y, smoothing: float | None = None):
-        x = np.asarray(x, dtype=float)
-        y = np.asarray(y, dtype=float)
+        # own, writeable copies: arrays shipped to Dask workers arrive read-only, which scipy's
+        # compiled spline code rejects
+        x = np.array(x, dtype=float)
+        y = np.array(y, dtype=float)
         if x.ndim != 1 or x.shape != y.shape or x.size < 2:
             raise ValueError("a curve needs two equal-length 1-D arrays with at least 2 points")
         if np.any(np.diff(x) <= 0):
