@@ -25,15 +25,7 @@ from exudyn_models.snow import ElasticSnow  # noqa: E402
 from exudyn_models.solvers import solve_static  # noqa: E402
 from exudyn_models.turn import CarvedTurnSolver, TurnConditions  # noqa: E402
 from exudyn_models.turn.seed_tables import reproduce_tables  # noqa: E402
-
-
-def best_of(fn, repeat=3):
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+from timing import best_of  # noqa: E402
 
 
 def one_turn(model):

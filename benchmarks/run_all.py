@@ -8,7 +8,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 if __name__ == "__main__":
     here = Path(__file__).parent
-    sys.path.insert(0, str(here.parent))
+    sys.path[:0] = [str(here), str(here.parent)]
     selected = sys.argv[1:]
     for path in sorted(here.glob("bench_*.py")):
         if selected and path.stem.removeprefix("bench_") not in selected:

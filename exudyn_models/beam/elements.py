@@ -18,11 +18,31 @@ from ..foundation.kinematics import PointMaps
 from .mesh import Mesh, SectionData
 
 
-class Beam3D:
+class _Element:
+    """What both element families share: nodes from reference coordinates, local coordinates."""
+
+    node_type = None
+
+    @classmethod
+    def add_nodes(cls, mbs, mesh: Mesh) -> list[int]:
+        return [mbs.AddNode(cls.node_type(referenceCoordinates=cls.reference(x))) for x in mesh.nodes]
+
+    @staticmethod
+    def _local(mesh: Mesh, x, element, weight):
+        """(x, element, s in [0, 1] along it, its length, integration weights) of material points."""
+        x = np.asarray(x, dtype=float)
+        element = mesh.element_of(x) if element is None else np.asarray(element)
+        a, L = mesh.nodes[element], mesh.lengths[element]
+        weight = np.zeros(x.size) if weight is None else np.asarray(weight, dtype=float)
+        return x, element, (x - a) / L, L, weight
+
+
+class Beam3D(_Element):
     """ObjectANCFBeam: linear interpolation of position and cross-section slopes."""
 
     coordinates_per_node = 9
     planar = False
+    node_type = NodePointSlope23
 
     @staticmethod
     def reference(x: float) -> list[float]:
@@ -39,10 +59,6 @@ class Beam3D:
         return q.ravel()
 
     @staticmethod
-    def add_nodes(mbs, mesh: Mesh) -> list[int]:
-        return [mbs.AddNode(NodePointSlope23(referenceCoordinates=Beam3D.reference(x))) for x in mesh.nodes]
-
-    @staticmethod
     def add_elements(mbs, nodes, mesh: Mesh, sections: SectionData, cross_section_penalty: float = 1.0):
         objects = []
         for e in range(mesh.n_elements):
@@ -56,28 +72,25 @@ class Beam3D:
                 crossSectionPenaltyFactor=[cross_section_penalty] * 3)))
         return objects
 
-    @staticmethod
-    def point_maps(mesh: Mesh, x: np.ndarray, weight: np.ndarray | None = None,
+    @classmethod
+    def point_maps(cls, mesh: Mesh, x: np.ndarray, weight: np.ndarray | None = None,
                    element: np.ndarray | None = None) -> PointMaps:
-        x = np.asarray(x, dtype=float)
-        element = mesh.element_of(x) if element is None else np.asarray(element)
-        a, L = mesh.nodes[element], mesh.lengths[element]
-        s = (x - a) / L
+        x, element, s, L, weight = cls._local(mesh, x, element, weight)
         n = x.size
         B = np.zeros((n, 9, 18))
         eye = np.eye(9)
         B[:, :, 0:9] = (1.0 - s)[:, None, None] * eye
         B[:, :, 9:18] = s[:, None, None] * eye
         idx = 9 * element[:, None] + np.arange(18)[None, :]
-        weight = np.zeros(n) if weight is None else np.asarray(weight, dtype=float)
         return PointMaps(x=x, weight=weight, idx=idx, B=B, b=np.zeros((n, 9)))
 
 
-class Cable2D:
+class Cable2D(_Element):
     """ObjectANCFCable2D: cubic Hermite interpolation, the 2-D y axis is the ski's z axis."""
 
     coordinates_per_node = 4
     planar = True
+    node_type = NodePoint2DSlope1
 
     @staticmethod
     def reference(x: float) -> list[float]:
@@ -92,10 +105,6 @@ class Cable2D:
         return q.ravel()
 
     @staticmethod
-    def add_nodes(mbs, mesh: Mesh) -> list[int]:
-        return [mbs.AddNode(NodePoint2DSlope1(referenceCoordinates=Cable2D.reference(x))) for x in mesh.nodes]
-
-    @staticmethod
     def add_elements(mbs, nodes, mesh: Mesh, sections: SectionData, cross_section_penalty: float = 1.0):
         return [mbs.AddObject(ObjectANCFCable2D(
             nodeNumbers=[nodes[e], nodes[e + 1]], length=float(mesh.lengths[e]),
@@ -103,13 +112,10 @@ class Cable2D:
             massPerLength=float(sections.mass_per_length[e]), useReducedOrderIntegration=2))
             for e in range(mesh.n_elements)]
 
-    @staticmethod
-    def point_maps(mesh: Mesh, x: np.ndarray, weight: np.ndarray | None = None,
+    @classmethod
+    def point_maps(cls, mesh: Mesh, x: np.ndarray, weight: np.ndarray | None = None,
                    element: np.ndarray | None = None) -> PointMaps:
-        x = np.asarray(x, dtype=float)
-        element = mesh.element_of(x) if element is None else np.asarray(element)
-        a, L = mesh.nodes[element], mesh.lengths[element]
-        s = (x - a) / L
+        x, element, s, L, weight = cls._local(mesh, x, element, weight)
         S = np.column_stack([1 - 3 * s**2 + 2 * s**3, L * (s - 2 * s**2 + s**3),
                              3 * s**2 - 2 * s**3, L * (-s**2 + s**3)])
         dS = np.column_stack([(-6 * s + 6 * s**2) / L, 1 - 4 * s + 3 * s**2,
@@ -124,5 +130,4 @@ class Cable2D:
         b = np.zeros((n, 9))
         b[:, 4] = 1.0             # ry = (0, 1, 0)
         idx = 4 * element[:, None] + np.arange(8)[None, :]
-        weight = np.zeros(n) if weight is None else np.asarray(weight, dtype=float)
         return PointMaps(x=x, weight=weight, idx=idx, B=B, b=b)
