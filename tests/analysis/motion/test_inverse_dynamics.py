@@ -121,13 +121,16 @@ def _rms_relative(est, true):
 
 def test_noisy_landmarks_recover_knee_loads(model, sim):
     """5 mm landmark noise at 180 Hz, cubic smoothing splines (GCV), 20 frames dropped at each end:
-    RMS errors of shear, compression and moment below 15 % of their peak."""
+    RMS errors of shear, compression and moment below 10 % of their peak.  The 10 % is the accuracy
+    the knee analysis promises its users at the noise of careful video digitization (the seed's
+    reconstructions err by 1 to 3 cm, ch. 1 and 3, so 5 mm is a demanding but reachable landmark
+    error); it is a requirement set for the tool, not fitted to this run."""
     est = InverseDynamics(model).run(_noisy(sim, 0.005)).knee()
     keep = slice(20, sim.t.size - 20)
     true = joint_loads(model, sim.t[keep], sim.y[keep], sim.ydd[keep], g=G).knee()
     assert np.allclose(est.t, true.t)
     for name in ("shear", "compression", "moment"):
-        assert _rms_relative(getattr(est, name), getattr(true, name)) < 0.15, name
+        assert _rms_relative(getattr(est, name), getattr(true, name)) < 0.10, name
 
 
 def test_errors_grow_with_the_landmark_noise(model, sim):
