@@ -3,11 +3,39 @@
 Registries in ``analysis`` never import the packages above them; those
 packages declare an entry point instead, and the registry imports its module
 the first time it is asked for something.
+
+In a source checkout that is not installed (the tests, ``python -m skisnow``
+from the worktree) there is no installed metadata: the entry points are then
+read from the checkout's own ``pyproject.toml``, so that the one list of
+entry points in ``pyproject.toml`` serves both.
 """
 from __future__ import annotations
 
 import importlib
+import tomllib
 from importlib import metadata
+from pathlib import Path
+
+DISTRIBUTION = "skisnow"
+PYPROJECT = Path(__file__).resolve().parent.parent / "pyproject.toml"
+
+
+def checkout_entry_points(group: str, pyproject: Path = PYPROJECT) -> list[metadata.EntryPoint]:
+    """Entry points of ``group`` declared in the checkout's pyproject.toml, when the
+    distribution is not installed (else [] : the installed metadata has them)."""
+    try:
+        metadata.distribution(DISTRIBUTION)
+        return []
+    except metadata.PackageNotFoundError:
+        pass
+    if not pyproject.is_file():
+        return []
+    try:
+        doc = tomllib.loads(pyproject.read_text(encoding="utf-8"))
+    except (OSError, tomllib.TOMLDecodeError):
+        return []
+    table = doc.get("project", {}).get("entry-points", {}).get(group, {})
+    return [metadata.EntryPoint(name, value, group) for name, value in table.items()]
 
 
 class EntryPointModules:
@@ -25,7 +53,10 @@ class EntryPointModules:
         """
         if not self.loaded:
             self.loaded = True
-            for ep in metadata.entry_points(group=self.group):
+            installed = list(metadata.entry_points(group=self.group))
+            names = {ep.name for ep in installed}
+            extra = [ep for ep in checkout_entry_points(self.group) if ep.name not in names]
+            for ep in installed + extra:
                 try:
                     importlib.import_module(ep.value.split(":")[0])
                 except Exception as exc:

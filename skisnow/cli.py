@@ -20,6 +20,8 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 COMMAND_MODULES = [
     "sweep",
     "fmu",
+    "diagnose",
+    "demo",
 ]
 
 USER_ERRORS = (ValueError, FileNotFoundError, FileExistsError, KeyError)

@@ -10,14 +10,23 @@ code; the effect object only carries what the diagnosis needs to know about it:
 - ``parameters``: what it adds, with start values and bounds;
 - ``signature``: the feature its residuals show against (speed, normal force,
   edge angle, image radius, penetration depth, load step, ...);
-- ``explanation``: a short paragraph citing the seed's equation.
+- ``explanation``: a short paragraph citing the seed's equation;
+- ``null_values``: the parameter values that switch the effect off (the base
+  model is the effect at these values).  A null value on a bound (a penetration
+  e = 0 with e >= 0) makes the likelihood-ratio test one-sided: its p-value
+  comes from the chi-bar-squared mixture (see :mod:`.ranking`);
+- ``starts``: further start values of the parameters (one tuple per start, in
+  the order of ``parameters``): effect fits have local minima;
+- ``distinguish``: what measurement tells this effect apart from look-alikes
+  (reported when two effects explain the same residuals).
 
 How an effect changes a model is up to the domain: each domain defines a
 subclass with the hook its model calls (a friction law, a drag law, a camera
-model, a snow law).
+model, a snow law, a radius factor).
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import Sequence
 
@@ -34,6 +43,24 @@ class Effect:
     # Effects that describe the same physics in another form (e.g. two friction
     # laws); the diagnosis never adds both.
     excludes: tuple[str, ...] = field(default=())
+    null_values: tuple[float, ...] = ()
+    starts: tuple[tuple[float, ...], ...] = ()
+    distinguish: str = ""
+
+    def __post_init__(self):
+        if not isinstance(self.id, str) or not self.id.strip():
+            raise ValueError(f"an effect needs a non-empty string id, got {self.id!r}")
+        if isinstance(self.experiments, str):
+            object.__setattr__(self, "experiments", (self.experiments,))
+        k = len(self.parameters)
+        if self.null_values and len(self.null_values) != k:
+            raise ValueError(f"effect '{self.id}': {len(self.null_values)} null value(s) for {k} parameter(s)")
+        for start in self.starts:
+            if len(start) != k:
+                raise ValueError(f"effect '{self.id}': a start has {len(start)} value(s) for {k} parameter(s)")
+        for p, v in zip(self.parameters, self.null_values):
+            if not p.lower <= v <= p.upper:
+                raise ValueError(f"effect '{self.id}': null value {v} of {p.name} outside [{p.lower}, {p.upper}]")
 
     def applies_to(self, experiment: str) -> bool:
         return experiment in self.experiments
@@ -41,6 +68,23 @@ class Effect:
     @property
     def parameter_names(self) -> list[str]:
         return [p.name for p in self.parameters]
+
+    @property
+    def null(self) -> dict[str, float]:
+        """Parameter values at which the effect is off ({} when not declared)."""
+        return dict(zip(self.parameter_names, self.null_values))
+
+    def on_bound(self) -> dict[str, bool]:
+        """For each parameter: does its null value lie on one of its bounds?"""
+        out = {}
+        for p, v in zip(self.parameters, self.null_values):
+            out[p.name] = bool((math.isfinite(p.lower) and v == p.lower) or (math.isfinite(p.upper) and v == p.upper))
+        return out
+
+    def start_dicts(self) -> list[dict[str, float]]:
+        """The parameters' own start values first, then the declared further starts."""
+        first = {p.name: p.start for p in self.parameters}
+        return [first] + [dict(zip(self.parameter_names, s)) for s in self.starts]
 
 
 def effect_ids(effects: Sequence[Effect]) -> list[str]:

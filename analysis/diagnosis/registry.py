@@ -27,6 +27,17 @@ def register_experiment(kind: str, factory: Callable) -> None:
     _EXPERIMENTS[kind] = factory
 
 
+def experiment_kinds() -> list[str]:
+    """The case kinds an experiment is registered for."""
+    load_plugins()
+    return sorted(_EXPERIMENTS)
+
+
+def plugin_errors() -> dict[str, str]:
+    """Entry-point modules that failed to import, by entry-point name."""
+    return load_plugins()
+
+
 def register_effect(effect: Effect, *, replace: bool = False) -> Effect:
     """Make ``effect`` a candidate of the diagnosis for the kinds it applies to."""
     if effect.id in _EFFECTS and not replace and _EFFECTS[effect.id] is not effect:
@@ -55,8 +66,14 @@ def experiment_factory(kind: str) -> Callable:
 
 
 def effects_for(kind: str) -> list[Effect]:
+    """Every registered effect that names ``kind`` among its experiments, in registration order."""
     load_plugins()
     return [e for e in _EFFECTS.values() if e.applies_to(kind)]
+
+
+def registered_effects() -> list[Effect]:
+    load_plugins()
+    return list(_EFFECTS.values())
 
 
 def get_effect(effect_id: str) -> Effect:

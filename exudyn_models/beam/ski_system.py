@@ -128,6 +128,13 @@ class SkiSystem:
             for coordinate, offset in ((3, 0.0), (4, c - 1.0), (5, s)):
                 self.mbs.SetObjectParameter(self.binding_constraints[coordinate], "offset", offset)
 
+    def set_snow(self, snow: SnowLaw) -> None:
+        """Put the ski on another snow law (no re-assembly); a law with memory starts from
+        undisturbed snow."""
+        self.snow = snow
+        self.foundation.law = snow
+        self.foundation.reset()
+
     @property
     def applied_force(self) -> float:
         """Total load along the binding normal that the snow must carry [N]."""

@@ -1,0 +1,146 @@
+"""The hidden-effect benchmark: score diagnoses of cases whose truth is known, and sum up.
+
+A domain provides a point function (top-level, importable by Dask workers) that
+generates one case (with finer numerics than the fitted model), diagnoses it and
+returns :func:`score_case`'s record.  :func:`run_benchmark` runs the points on
+:func:`analysis.studies.run_points`; :func:`summarize` gives the figures of
+issue 8 and the confusion matrix.
+
+Definitions (fixed before any run):
+
+- strength: rms of the base model fitted to the noise-free data, in noise
+  standard deviations;
+- detectable: lambda = n strength^2 >= DETECTABLE (the noise-free data's base
+  misfit, sum r^2 / sigma^2, a non-centrality of 16: a 4-sigma signal);
+- distinguishable (library effects): every *other* library effect fitted to the
+  noise-free data leaves lambda >= DETECTABLE; otherwise the case is
+  "confounded by design" (penetration and a scaled radius at one edge angle);
+- "right effect first": the true effect tops the ranking against the base model;
+- "no effect named": ``missing_effect`` is null;
+- coverage: the truth inside the final model's 95 % interval of the parameter.
+"""
+from __future__ import annotations
+
+import math
+from collections import Counter
+from typing import Any, Callable, Mapping, Sequence
+
+DETECTABLE = 16.0
+RMS_TARGET = 1.2
+
+
+def score_case(d, *, truth_effect: str | None, in_library: bool, parameter: str | None, value: float,
+               sigma: float, strength: float, n: int, distinguishable: bool = True,
+               extra: Mapping[str, Any] | None = None) -> dict:
+    """One benchmark record from a diagnosis ``d`` and what was hidden in its data."""
+    lam = n * strength ** 2
+    est = d.final.global_estimates().get(parameter) if parameter else None
+    rec = {"truth": truth_effect or "none", "in_library": bool(in_library),
+           "strength": float(strength), "lambda": float(lam), "detectable": bool(lam >= DETECTABLE),
+           "distinguishable": bool(distinguishable), "verdict": d.verdict, "missing_effect": d.missing_effect,
+           "unexplained": bool(d.unexplained), "first": d.ranking.rows[0].id if d.ranking.rows else None,
+           "ranking": d.ranking.ids(), "added": list(d.final.effects),
+           "base_rms_sigma": d.base.rms / sigma, "final_rms_sigma": d.final.rms / sigma,
+           "parameter": parameter, "true_value": value, "seconds": d.seconds, "outliers": len(d.outliers),
+           "pairs": [list(p.effects) for p in d.ranking.pairs]}
+    if est is not None:
+        lo, hi = est.ci95
+        rec.update(estimate=est.value, ci95_low=lo, ci95_high=hi,
+                   covered=bool(math.isfinite(lo) and math.isfinite(hi) and lo <= value <= hi))
+    rec.update(dict(extra or {}))
+    return rec
+
+
+def _frac(items: Sequence[bool]) -> tuple[int, int]:
+    return sum(bool(i) for i in items), len(items)
+
+
+def summarize(records: Sequence[Mapping]) -> dict:
+    """The issue's figures over the records (each a count ``[hits, cases]``)."""
+    lib = [r for r in records if r["in_library"] and r["truth"] != "none"]
+    detectable = [r for r in lib if r["detectable"] and r["distinguishable"]]
+    by_design = [r for r in lib if r["detectable"] and not r["distinguishable"]]
+    none = [r for r in records if r["truth"] == "none"]
+    outside = [r for r in records if not r["in_library"] and r["truth"] != "none"]
+    outside_det = [r for r in outside if r["detectable"]]
+    named_right = [r for r in detectable if r["verdict"] == r["truth"]]
+    out = {
+        "cases": len(records),
+        "right_effect_first": _frac([r["first"] == r["truth"] for r in detectable]),
+        "right_effect_named": _frac([r["verdict"] == r["truth"] for r in detectable]),
+        "no_effect_named_in_no_effect_cases": _frac([r["missing_effect"] is None for r in none]),
+        "none_verdict_in_no_effect_cases": _frac([r["verdict"] == "none" for r in none]),
+        "outside_library_unexplained": _frac([r["verdict"] == "unexplained" for r in outside_det]),
+        "outside_library_wrong_name": _frac([r["verdict"] not in ("unexplained", "none", "confounded")
+                                             for r in outside_det]),
+        "final_rms_within_1.2_noise": _frac([r["final_rms_sigma"] <= RMS_TARGET for r in named_right]),
+        "parameter_covered": _frac([r.get("covered", False) for r in named_right if "covered" in r]),
+        "confounded_by_design_reported": _frac([r["verdict"] == "confounded" for r in by_design]),
+        "undetectable_library_cases": len([r for r in lib if not r["detectable"]]),
+        "undetectable_named_wrong": _frac([r["missing_effect"] not in (None, r["truth"])
+                                           for r in lib if not r["detectable"]]),
+    }
+    seconds: dict[str, list[float]] = {}
+    for r in records:
+        seconds.setdefault(r.get("kind", "?"), []).append(r["seconds"])
+    out["seconds"] = {k: {"mean": sum(v) / len(v), "max": max(v), "n": len(v)} for k, v in seconds.items()}
+    out["confusion"] = confusion(records)
+    return out
+
+
+def confusion(records: Sequence[Mapping]) -> dict[str, dict[str, int]]:
+    """truth -> verdict -> count."""
+    table: dict[str, Counter] = {}
+    for r in records:
+        truth = r["truth"] if r["in_library"] or r["truth"] == "none" else f"{r['truth']} (outside)"
+        table.setdefault(truth, Counter())[r["verdict"]] += 1
+    return {t: dict(c) for t, c in table.items()}
+
+
+def format_summary(summary: Mapping) -> str:
+    lines = [f"{summary['cases']} cases"]
+    labels = {
+        "right_effect_first": "right effect ranked first (detectable, distinguishable library cases)",
+        "right_effect_named": "right effect named",
+        "no_effect_named_in_no_effect_cases": "no effect named (no-effect cases)",
+        "none_verdict_in_no_effect_cases": "verdict 'none' (no-effect cases)",
+        "outside_library_unexplained": "effects outside the library -> 'unexplained' (detectable)",
+        "outside_library_wrong_name": "effects outside the library given a library name",
+        "final_rms_within_1.2_noise": "final rms within 1.2 x noise (right effect named)",
+        "parameter_covered": "true parameter inside the 95 % interval (right effect named)",
+        "confounded_by_design_reported": "confounded by design -> verdict 'confounded'",
+        "undetectable_named_wrong": "undetectable library cases given a wrong name",
+    }
+    for key, text in labels.items():
+        hit, n = summary[key]
+        pct = f"{100.0 * hit / n:5.1f} %" if n else "   -  "
+        lines.append(f"  {text:<76s} {hit:3d} / {n:3d}  {pct}")
+    lines.append(f"  undetectable library cases (lambda < {DETECTABLE:g}): {summary['undetectable_library_cases']}")
+    for kind, t in summary["seconds"].items():
+        lines.append(f"  time per case ({kind}): mean {t['mean']:.1f} s, max {t['max']:.1f} s over {t['n']}")
+    lines.append("")
+    lines.append(confusion_text(summary["confusion"]))
+    return "\n".join(lines)
+
+
+def confusion_text(table: Mapping[str, Mapping[str, int]]) -> str:
+    cols = sorted({v for row in table.values() for v in row}, key=lambda c: (c in ("confounded", "unexplained"), c))
+    truths = sorted(table, key=lambda t: (t != "none", "(outside)" in t, t))
+    w = max([len(t) for t in truths] + [10])
+    head = "truth \\ verdict".ljust(w) + "  " + "  ".join(c[:16].rjust(16) for c in cols)
+    rows = [head]
+    for t in truths:
+        rows.append(t.ljust(w) + "  " + "  ".join(str(table[t].get(c, 0)).rjust(16) for c in cols))
+    return "\n".join(rows)
+
+
+def run_benchmark(function: Callable[[dict], dict], points: Sequence[Mapping], *, workers: int | None = None,
+                  progress: bool = True, folder=None):
+    """Run the points on :func:`analysis.studies.run_points`; returns (records, failures, run result)."""
+    from ..studies import run_points
+
+    result = run_points(function, points, workers=workers, progress=progress, folder=folder,
+                        label="diagnosis benchmark")
+    records = [r.outputs for r in result.records if r.ok]
+    failures = [(r.index, r.reason) for r in result.records if not r.ok]
+    return records, failures, result

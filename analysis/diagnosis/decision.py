@@ -1,0 +1,61 @@
+"""Deciding: which effect to add, and what the diagnosis says in the end.
+
+One rung of the ladder (:func:`next_step`): the best-ranked effect is added when
+the evidence is decisive:
+
+- its likelihood-ratio p-value is below alpha / (number of ranked effects)
+  (Bonferroni) and its ΔAIC is negative; and
+- it is not confounded: no flat profile, no unidentifiable parameter, no
+  parameter that trades off against another one, no second effect within
+  1 AIC unit that explains the same residuals.
+
+The verdict (:func:`verdict`) after the ladder:
+
+- ``"none"``: nothing was added and the residuals are consistent with noise;
+- the id of the first added effect when the final residuals are consistent
+  with noise;
+- ``"confounded"``: the best effect is significant but confounded (the
+  ranking says with what, and what measurement would separate them);
+- ``"unexplained"``: structure remains in the final residuals that no library
+  effect removes (whatever was added before).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from .ranking import Ranking
+
+
+@dataclass(frozen=True)
+class Step:
+    add: str | None       # effect id to add, or None to stop
+    reason: str
+    confounded: bool = False
+
+
+def next_step(ranking: Ranking) -> Step:
+    """The effect the evidence supports adding next (or why none)."""
+    if not ranking.rows:
+        return Step(None, "no applicable effect could be fitted")
+    best = ranking.rows[0]
+    if not ranking.significant(best):
+        return Step(None, f"no effect is significant: the best, {best.id}, has p = {best.p_value:.3g} "
+                          f"(needs < {ranking.threshold:.3g}) and ΔAIC = {best.delta_aic:.1f}")
+    if best.confounded:
+        return Step(None, f"{best.id} is significant (p = {best.p_value:.3g}) but confounded: "
+                          + "; ".join(best.confounded), confounded=True)
+    return Step(best.id, f"{best.id}: p = {best.p_value:.3g} ({best.p_method}), ΔAIC = {best.delta_aic:.1f}, "
+                         f"rms {ranking.current.rms:.4g} -> {best.rms:.4g}")
+
+
+def verdict(added: list[str], final_consistent: bool, stopped_confounded: bool) -> tuple[str, str | None, bool]:
+    """(verdict, missing_effect, unexplained) from the automatically added effects."""
+    unexplained = not final_consistent
+    missing = added[0] if added else None
+    if unexplained and not stopped_confounded:
+        return "unexplained", missing, True
+    if stopped_confounded and not added:
+        return "confounded", None, unexplained
+    if added:
+        return (added[0] if not unexplained else "unexplained"), missing, unexplained
+    return "none", None, False

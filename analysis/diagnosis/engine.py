@@ -1,0 +1,188 @@
+"""The diagnosis loop: fit the base model, show where it fails, rank the effects, decide,
+add, refit, and write down the error after each step (the ladder).
+
+    experiment (from a case folder through the registry, or built by hand)
+      -> base fit; outliers (isolated gross errors) left out and named
+      -> [the user's --add effects, one rung each]
+      -> rank every applicable library effect against the current model
+      -> add the best one if the evidence is decisive (:mod:`.decision`); repeat
+      -> final model: are its residuals consistent with noise?
+      -> :class:`~analysis.diagnosis.result.Diagnosis`
+
+The engine knows no physics: everything physical comes from the experiment
+and its effects (:mod:`.experiment`).
+"""
+from __future__ import annotations
+
+import time
+from pathlib import Path
+from typing import Callable, Sequence
+
+import numpy as np
+
+from .decision import next_step, verdict
+from .effect import Effect
+from .experiment import Experiment
+from .model_fit import ModelFit, evaluate_model
+from .ranking import effect_starts, rank_effects
+from .registry import effects_for, experiment_factory, get_effect
+from .result import Diagnosis, Rung
+from .whiteness import find_outliers, robust_sigma
+
+OUTLIER_THRESHOLD = 5.0   # noise standard deviations off a local fit through the neighbours
+OUTLIER_PASSES = 3        # the ladder is run again (at most this often in all) when new outliers show
+
+
+def load_experiment(case) -> Experiment:
+    """The experiment of a case folder (or a loaded :class:`~analysis.cases.Case`)."""
+    from ..cases import Case, load_case
+
+    if not isinstance(case, Case):
+        case = load_case(case)
+    return experiment_factory(case.experiment)(case)
+
+
+def resolve_effects(kind: str, effects: Sequence[str | Effect]) -> list[Effect]:
+    out = []
+    for e in effects:
+        out.append(e if isinstance(e, Effect) else get_effect(str(e)))
+    return out
+
+
+def _outliers(experiment, residuals, groups, flagged) -> np.ndarray:
+    """Isolated gross errors judged from the neighbours (no model needed)."""
+    sigma = experiment.sigma or robust_sigma(residuals, groups, ~flagged)
+    return find_outliers(residuals, groups, sigma, threshold=OUTLIER_THRESHOLD, known=flagged)
+
+
+def _model_outliers(experiment, model: ModelFit, flagged) -> np.ndarray:
+    """Gross errors judged against a model that fits the rest: |r_i| > OUTLIER_THRESHOLD
+    sigma sqrt(1 - h_ii) (h the leverage of the fit).  Used only when the robust scale of
+    the model's residuals (1.4826 MAD) is within 1.5 sigma, i.e. the model is not itself off."""
+    groups = np.asarray(experiment.groups)
+    r = model.residuals
+    sigma = experiment.sigma or model.noise.sigma
+    used = ~flagged
+    scale = 1.4826 * float(np.median(np.abs(r[used])))
+    J = model.fit.jacobian
+    if J is None or not scale <= 1.5 * sigma:
+        return flagged
+    J = np.asarray(J, dtype=float)
+    q, _ = np.linalg.qr(J[used]) if J.shape[1] else (np.zeros((used.sum(), 0)), None)
+    h = np.zeros(r.size)
+    h[used] = np.sum(q * q, axis=1)
+    z = np.abs(r) / (sigma * np.sqrt(np.clip(1.0 - h, 1e-6, None)))
+    out = flagged | (z > OUTLIER_THRESHOLD)
+    return out if out.sum() <= max(2, 0.05 * r.size) else flagged
+
+
+def _ladder(experiment, added_by_user, pool, flagged, *, auto, max_effects, rank_options, options, say,
+            base: ModelFit | None = None):
+    """Base fit (unless given), the user's effects, then rank-and-add until nothing decisive is left."""
+    weights = None if not flagged.any() else (~flagged).astype(float)
+    if base is None:
+        say(f"fitting the base model of {experiment.describe()}")
+        base = evaluate_model(experiment, [], weights=weights, **options)
+    rungs = [Rung(model=base, added=None, how="base", effects=[])]
+    current_effects: list[Effect] = []
+    for e in added_by_user:
+        say(f"adding {e.id} (asked for)")
+        current_effects = current_effects + [e]
+        model = evaluate_model(experiment, current_effects, starts=effect_starts(rungs[-1].model, e),
+                               weights=weights, **options)
+        rungs.append(Rung(model=model, added=e.id, how="user", effects=list(current_effects)))
+
+    rankings, steps, auto_added = [], [], []
+    stopped_confounded = False
+    for _ in range(max_effects + 1):
+        current = rungs[-1].model
+        ranking = rank_effects(experiment, current, current_effects, pool, weights=weights, progress=say,
+                               **rank_options, **options)
+        rankings.append(ranking)
+        step = next_step(ranking)
+        steps.append(step)
+        rungs[-1].ranking = ranking
+        if not auto or step.add is None or len(auto_added) >= max_effects:
+            stopped_confounded = step.confounded
+            break
+        row = next(r for r in ranking.rows if r.id == step.add)
+        current_effects = list(row.chain)
+        auto_added.append(row.id)
+        say(f"adding {row.id}: rms {current.rms:.4g} -> {row.rms:.4g} {experiment.unit}")
+        rungs.append(Rung(model=row.model, added=row.id, how="auto", effects=list(current_effects)))
+    return rungs, rankings, steps, auto_added, stopped_confounded
+
+
+def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[str | Effect] | None = None,
+             auto: bool = True, alpha: float = 0.01, max_effects: int = 3, p_value: str = "mixture",
+             bootstrap: int = 199, profiles: str = "best", correlated_noise: bool = True,
+             outliers: bool = True, seed: int = 0,
+             progress: Callable[[str], None] | None = None) -> Diagnosis:
+    """Diagnose a case folder, a loaded case or an :class:`Experiment`.
+
+    ``add``: effects the user adds first (ids or objects), in order.  ``candidates``:
+    the effects to rank (default: every registered effect of the experiment's kind).
+    ``auto``: add decisive effects one after the other (at most ``max_effects``);
+    False ranks once and adds nothing.  ``p_value``: "mixture" (chi-bar-squared) or
+    "bootstrap" (parametric, ``bootstrap`` draws).  ``profiles``: profile likelihoods
+    for the "best" effect of each ranking, "all" or "none".  ``correlated_noise``:
+    allow AR(1) noise within each series.  ``outliers``: leave isolated gross errors out.
+    """
+    if p_value not in ("mixture", "bootstrap"):
+        raise ValueError(f"p_value must be 'mixture' or 'bootstrap', got {p_value!r}")
+    if not 0 < alpha < 1:
+        raise ValueError(f"alpha must lie in (0, 1), got {alpha}")
+    say = progress or (lambda message: None)
+    t0 = time.perf_counter()
+    experiment = target if isinstance(target, Experiment) else load_experiment(target)
+    kind = experiment.kind
+    added_by_user = resolve_effects(kind, add)
+    for e in added_by_user:
+        reason = experiment.applicable(e)
+        if reason:
+            raise ValueError(f"--add {e.id}: {reason}")
+    if len({e.id for e in added_by_user}) != len(added_by_user):
+        raise ValueError(f"an effect is added twice: {[e.id for e in added_by_user]}")
+    pool = effects_for(kind) if candidates is None else resolve_effects(kind, candidates)
+    options = dict(alpha=alpha, correlated=correlated_noise)
+
+    groups = np.asarray(experiment.groups)
+    flagged = np.zeros(groups.size, dtype=bool)
+    say(f"fitting the base model of {experiment.describe()}")
+    base = evaluate_model(experiment, [], **options)
+    if outliers:
+        flagged = _outliers(experiment, base.residuals, groups, flagged)
+        if flagged.any():
+            say(f"leaving out {int(flagged.sum())} outlier(s); refitting the base model")
+            base = evaluate_model(experiment, [], starts=[base.values], weights=(~flagged).astype(float), **options)
+    for attempt in range(OUTLIER_PASSES):
+        ladder = _ladder(experiment, added_by_user, pool, flagged, auto=auto, max_effects=max_effects,
+                         rank_options=dict(p_value=p_value, bootstrap=bootstrap, profiles=profiles, seed=seed),
+                         options=options, say=say, base=base)
+        if not outliers:
+            break
+        # outliers are judged again against the best model found (a point off the final model)
+        rungs_, rankings_ = ladder[0], ladder[1]
+        best = min([rungs_[-1].model] + [r.rows[0].model for r in rankings_[-1:] if r.rows], key=lambda m: m.rms)
+        new = _model_outliers(experiment, best, _outliers(experiment, best.residuals, groups, flagged))
+        if not np.any(new & ~flagged):
+            break
+        flagged = flagged | new
+        base = None
+        say(f"leaving out {int(flagged.sum())} outlier(s) and starting again")
+    rungs, rankings, steps, auto_added, stopped_confounded = ladder
+    base = rungs[0].model
+    final = rungs[-1].model
+    name, missing, unexplained = verdict(auto_added, final.consistent, stopped_confounded)
+    outlier_rows = [{"series": experiment.group_label(groups[i]), "index": int(i),
+                     "residual": float(base.residuals[i])} for i in np.flatnonzero(flagged)]
+    checks = {"base": experiment.checks(base.values, []),
+              "final": experiment.checks(final.values, rungs[-1].effects) if len(rungs) > 1 else []}
+    return Diagnosis(experiment=experiment, rungs=rungs, rankings=rankings, steps=steps, verdict=name,
+                     missing_effect=missing, unexplained=unexplained, outliers=outlier_rows, checks=checks,
+                     options=dict(add=[e.id for e in added_by_user], auto=auto, alpha=alpha,
+                                  max_effects=max_effects, p_value=p_value, bootstrap=bootstrap,
+                                  profiles=profiles, correlated_noise=correlated_noise, outliers=outliers,
+                                  seed=seed, candidates=None if candidates is None else [
+                                      c if isinstance(c, str) else c.id for c in candidates]),
+                     candidates=pool, seconds=time.perf_counter() - t0)

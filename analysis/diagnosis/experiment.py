@@ -1,0 +1,231 @@
+"""The Experiment protocol: what a domain gives the diagnosis engine.
+
+An experiment holds one case's measured data, known constants and noise
+level, and knows its base model and how each of its effects changes it.  The
+engine only ever calls the methods below; it knows no physics.
+
+Every domain implements (subclass :class:`Experiment`):
+
+- ``groups``: for every residual component the series it belongs to (a run, a
+  load step, a camera); residuals are returned in each series' natural order
+  (along the track, along the ski, in time).  A series is the unit of
+  leave-one-out prediction and of the noise model's correlation;
+- ``base_parameters()``: the base model's :class:`~analysis.fitting.Parameter` s;
+- ``residuals(values, effects)``: measured minus model for the parameter values
+  (name -> value) of the base model plus ``effects``, in the units of the
+  measurement (``unit``), one value per measured component;
+- ``features(values, effects)``: per residual component, the signature features
+  (name -> array): position along the series, speed, edge angle, load step ...;
+  every effect's ``signature`` must be one of them;
+- ``sigma``: the known noise standard deviation (None: estimated).
+
+and may implement:
+
+- ``local_parameters(effects)``: parameters that belong to one series only
+  (the pose of one run's track): leave-one-out refits them on the left-out series;
+- ``analytic_jacobian(values, effects, names)``: columns d residuals / d parameter
+  known in closed form (the others are forward differences);
+- ``simulate(values, effects, noise)``: a copy of the experiment whose data are
+  the model at ``values`` plus ``noise`` (a residual-space vector): the
+  parametric bootstrap needs it;
+- ``applicable(effect)``: why an effect cannot be applied to this case (None if it can);
+- ``plot_data(fig, fits)``: measured data with the model curves of several fits;
+- ``checks(values, effects)``: measured quantities the model does not fit but
+  predicts (the edging torque of a ski), as rows for the report.
+
+``fit(effects, start=..., starts=..., fixed=..., weights=...)`` is provided: a
+least-squares fit in the space of the measured quantity (never on differentiated
+data) returning a :class:`~analysis.fitting.FitResult`.  A domain with its own
+solver may override it with the same signature and return value.
+"""
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from ..fitting import FitResult, Parameter, fit_least_squares
+from .effect import Effect
+
+
+class Experiment:
+    """Base class of the experiment kinds the diagnosis works on (see the module docstring)."""
+
+    kind: str = ""
+    measured: str = ""          # what one residual component is, e.g. "normal distance to the track"
+    unit: str = ""              # its unit, e.g. "m"
+    series_name: str = "series"  # what a group is: "run", "load step"
+    order_feature: str = ""     # the feature that orders a series (x axis of residual plots)
+    effect_class: type = Effect  # effects of this kind carry the hook the model calls
+    #: relative forward-difference step of the Jacobian columns that are not analytic
+    diff_step: float = 1e-6
+    max_nfev: int | None = None
+    #: tolerances of scipy's least_squares (relative change of cost, step, gradient)
+    tolerance: float = 1e-10
+
+    def __init__(self, *, sigma: float | None = None, title: str = "", source: str = ""):
+        if sigma is not None and not (isinstance(sigma, (int, float)) and math.isfinite(sigma) and sigma > 0):
+            raise ValueError(f"{source or self.kind}: the noise standard deviation must be > 0, got {sigma!r}")
+        self.sigma = None if sigma is None else float(sigma)
+        self.title = title
+        self.source = source
+
+    # -- to be provided by a domain --------------------------------------------------
+    @property
+    def groups(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def base_parameters(self) -> list[Parameter]:
+        raise NotImplementedError
+
+    def residuals(self, values: Mapping[str, float], effects: Sequence[Effect]) -> np.ndarray:
+        raise NotImplementedError
+
+    def features(self, values: Mapping[str, float], effects: Sequence[Effect]) -> dict[str, np.ndarray]:
+        raise NotImplementedError
+
+    # -- optional ----------------------------------------------------------------------
+    def local_parameters(self, effects: Sequence[Effect]) -> dict[str, Any]:
+        """Parameter name -> the group it belongs to alone (none by default)."""
+        return {}
+
+    def analytic_jacobian(self, values: Mapping[str, float], effects: Sequence[Effect],
+                          names: Sequence[str]) -> dict[str, np.ndarray]:
+        """Closed-form columns d residuals / d parameter for some of ``names`` (none by default)."""
+        return {}
+
+    def simulate(self, values: Mapping[str, float], effects: Sequence[Effect], noise: np.ndarray) -> "Experiment":
+        raise NotImplementedError(f"{type(self).__name__} cannot simulate data (no parametric bootstrap)")
+
+    @property
+    def can_simulate(self) -> bool:
+        return type(self).simulate is not Experiment.simulate
+
+    def applicable(self, effect: Effect) -> str | None:
+        """None when ``effect`` can be added to this experiment's model, else the reason."""
+        if not effect.applies_to(self.kind):
+            return f"effect '{effect.id}' is for {list(effect.experiments)}, not {self.kind}"
+        if not isinstance(effect, self.effect_class):
+            return (f"effect '{effect.id}' names {self.kind} but is a {type(effect).__name__}, not a "
+                    f"{self.effect_class.__name__}: it has no hook the {self.kind} model can call")
+        return None
+
+    def plot_data(self, fig, fits: Sequence[Any]) -> bool:
+        """Draw the measured data with the models of ``fits`` into ``fig``; False if not provided."""
+        return False
+
+    def checks(self, values: Mapping[str, float], effects: Sequence[Effect]) -> list[dict]:
+        return []
+
+    def group_label(self, group) -> str:
+        return f"{self.series_name} {group}"
+
+    def describe(self) -> str:
+        return f"{self.kind} '{self.title or self.source}'"
+
+    # -- provided -----------------------------------------------------------------------
+    def parameters(self, effects: Sequence[Effect], start: Mapping[str, float] | None = None) -> list[Parameter]:
+        """Base parameters followed by every effect's, with ``start`` values (clipped to bounds)."""
+        params = list(self.base_parameters())
+        owner = {p.name: "the base model" for p in params}
+        for effect in effects:
+            for p in effect.parameters:
+                if p.name in owner:
+                    raise ValueError(f"effect '{effect.id}' adds a parameter '{p.name}' that "
+                                     f"{owner[p.name]} already has")
+                owner[p.name] = f"effect '{effect.id}'"
+                params.append(p)
+        start = dict(start or {})
+        return [p.with_start(start[p.name]) if p.name in start else p for p in params]
+
+    def jacobian(self, values: Mapping[str, float], effects: Sequence[Effect], names: Sequence[str],
+                 r0: np.ndarray | None = None, bounds: Mapping[str, tuple[float, float]] | None = None,
+                 scales: Mapping[str, float] | None = None) -> np.ndarray:
+        """d residuals / d parameters ``names``: analytic columns where the domain has them,
+        forward differences (step ``diff_step`` times the parameter's scale) elsewhere."""
+        values = dict(values)
+        r0 = self.residuals(values, effects) if r0 is None else r0
+        known = self.analytic_jacobian(values, effects, names)
+        bounds = dict(bounds or {})
+        scales = dict(scales or {})
+        J = np.zeros((r0.size, len(names)))
+        for j, name in enumerate(names):
+            if name in known:
+                J[:, j] = known[name]
+                continue
+            x = values[name]
+            h = self.diff_step * max(abs(x), scales.get(name, 0.0), 1e-12)
+            lo, hi = bounds.get(name, (-math.inf, math.inf))
+            if x + h > hi:
+                h = -h
+            if x + h < lo:
+                h = (hi - x) if hi - x > x - lo else (lo - x)
+            shifted = dict(values)
+            shifted[name] = x + h
+            J[:, j] = (self.residuals(shifted, effects) - r0) / h
+        return J
+
+    def fit(self, effects: Sequence[Effect] = (), *, start: Mapping[str, float] | None = None,
+            starts: Sequence[Mapping[str, float]] = (), fixed: Mapping[str, float] | None = None,
+            weights: np.ndarray | None = None) -> FitResult:
+        """Least squares of the base model plus ``effects`` on the measured quantity.
+
+        ``start``: start values (e.g. the base fit's); ``starts``: further starts;
+        ``fixed``: parameters held at given values (profiles); ``weights``: a factor
+        per residual component (0 leaves an outlier out).  The result's residuals
+        are the weighted ones; ``extra["values"]`` holds every parameter, fixed ones too.
+        """
+        effects = list(effects)
+        fixed = dict(fixed or {})
+        params = self.parameters(effects, start)
+        names_all = [p.name for p in params]
+        unknown = set(fixed) - set(names_all)
+        if unknown:
+            raise ValueError(f"cannot fix {sorted(unknown)}: not parameters of {self.describe()} "
+                             f"with {[e.id for e in effects]}")
+        free = [p for p in params if p.name not in fixed]
+        names = [p.name for p in free]
+        bounds = {p.name: (p.lower, p.upper) for p in free}
+        scales = {p.name: _scale(p) for p in free}
+        w = None if weights is None else np.asarray(weights, dtype=float)
+        cache: dict[str, Any] = {"key": None, "r": None}
+
+        def values_of(x):
+            return {**fixed, **dict(zip(names, (float(v) for v in x)))}
+
+        def raw(x):
+            key = np.asarray(x, dtype=float).tobytes()
+            if cache["key"] != key:
+                cache["r"] = np.asarray(self.residuals(values_of(x), effects), dtype=float)
+                cache["key"] = key
+            return cache["r"]
+
+        def fun(x):
+            r = raw(x)
+            return r if w is None else r * w
+
+        def jac(x):
+            J = self.jacobian(values_of(x), effects, names, r0=raw(x), bounds=bounds, scales=scales)
+            return J if w is None else J * w[:, None]
+
+        if not free:
+            r = fun(np.zeros(0))
+            return FitResult(parameters={}, residuals=r, covariance=np.zeros((0, 0)), jacobian=np.zeros((r.size, 0)),
+                             sigma=self.sigma or float(np.sqrt(np.mean(r ** 2))), sigma_known=self.sigma is not None,
+                             converged=True, extra={"values": dict(fixed), "effects": [e.id for e in effects]})
+        typical = {p.name: scales[p.name] for p in free if scales[p.name] > 0}
+        starts = [{k: v for k, v in s.items() if k in names} for s in starts]
+        tol = self.tolerance
+        result = fit_least_squares(fun, free, jacobian=jac, sigma=self.sigma, starts=starts, typical=typical,
+                                   max_nfev=self.max_nfev, ftol=tol, xtol=tol, gtol=tol)
+        result.extra["values"] = {**fixed, **result.values}
+        result.extra["effects"] = [e.id for e in effects]
+        return result
+
+
+def _scale(p: Parameter) -> float:
+    """A magnitude for finite-difference steps of a parameter that may sit at 0: its start,
+    a thousandth of its range, or 1 when it has neither."""
+    span = p.upper - p.lower
+    return max(abs(p.start), 1e-3 * span if math.isfinite(span) else 0.0) or 1.0

@@ -1,0 +1,195 @@
+"""Pictures of a diagnosis (matplotlib, Agg): data and models, residuals against the
+signature features, the ranking, the error ladder, parameter intervals, profiles."""
+from __future__ import annotations
+
+import io
+import math
+
+import numpy as np
+
+
+def _figure(width: float = 9.0, height: float = 4.0):
+    import matplotlib
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+    return Figure(figsize=(width, height), dpi=100, layout="constrained")
+
+
+def png_bytes(fig) -> bytes:
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png")
+    return buf.getvalue()
+
+
+def display_scale(unit: str, values) -> tuple[float, str]:
+    """(factor, unit) that shows small lengths in mm."""
+    v = np.asarray(values, dtype=float)
+    v = v[np.isfinite(v)]
+    if unit == "m" and v.size and np.max(np.abs(v)) < 0.2:
+        return 1e3, "mm"
+    return 1.0, unit
+
+
+def data_figure(diagnosis):
+    """The measured data with the base and the final model (the experiment draws it)."""
+    fits = [diagnosis.base] if diagnosis.final is diagnosis.base else [diagnosis.base, diagnosis.final]
+    fig = _figure(10.0, 4.2)
+    return fig if diagnosis.experiment.plot_data(fig, fits) else None
+
+
+def signature_features(diagnosis) -> list[str]:
+    """The order feature and every candidate's signature feature, in that order (unique)."""
+    exp = diagnosis.experiment
+    names = [exp.order_feature] if exp.order_feature else []
+    for e in diagnosis.candidates:
+        if e.signature and e.signature not in names:
+            names.append(e.signature)
+    return names
+
+
+def residual_figure(diagnosis):
+    """Residuals of the base (top) and final (bottom) model against each signature feature,
+    with means in bins of the feature (+-2 standard errors)."""
+    exp = diagnosis.experiment
+    models = [diagnosis.base] if diagnosis.final is diagnosis.base else [diagnosis.base, diagnosis.final]
+    feats = [exp.features(m.values, m.effect_objects) for m in models]
+    names = [n for n in signature_features(diagnosis) if all(n in f for f in feats)]
+    if not names:
+        return None
+    factor, unit = display_scale(exp.unit, np.concatenate([m.residuals for m in models]))
+    units = getattr(exp, "FEATURE_UNITS", {})
+    fig = _figure(3.0 * len(names) + 1.0, 2.6 * len(models) + 0.4)
+    axes = np.atleast_2d(fig.subplots(len(models), len(names), squeeze=False))
+    groups = np.asarray(exp.groups)
+    labels = list(dict.fromkeys(groups.tolist()))
+    sigma = diagnosis.noise_rms * factor
+    for i, (m, f) in enumerate(zip(models, feats)):
+        r = m.residuals * factor
+        for j, name in enumerate(names):
+            ax = axes[i, j]
+            x = np.asarray(f[name], dtype=float)
+            for k, g in enumerate(labels):
+                sel = (groups == g) & m.mask
+                ax.plot(x[sel], r[sel], ".", ms=3, color=f"C{k % 10}", alpha=0.7)
+            out = ~m.mask
+            if out.any():
+                ax.plot(x[out], r[out], "x", color="r", ms=5, label="left out")
+            if _constant_per_series(x, groups):
+                _per_series_rms(ax, x, r, groups, m.mask)
+            else:
+                _binned(ax, x[m.mask], r[m.mask])
+            ax.axhspan(-2 * sigma, 2 * sigma, color="0.9", zorder=0)
+            ax.axhline(0, color="0.5", lw=0.6)
+            if i == len(models) - 1:
+                ax.set_xlabel(f"{name} [{units.get(name, '')}]" if units.get(name) else name)
+            if j == 0:
+                ax.set_ylabel(f"{m.label}\nresidual [{unit}]", fontsize=8)
+            ax.tick_params(labelsize=7)
+    fig.suptitle(f"residuals ({exp.measured}); grey band: +-2 sigma of the noise; black: means in bins "
+                 "(+-2 standard errors) or, for a feature constant along a series, +- the series' rms", fontsize=8)
+    return fig
+
+
+def _constant_per_series(x, groups) -> bool:
+    return all(np.ptp(x[groups == g]) == 0 for g in np.unique(groups))
+
+
+def _per_series_rms(ax, x, r, groups, mask):
+    """For a feature that is constant within each series (edge angle): +- the series' rms."""
+    for g in np.unique(groups):
+        sel = (groups == g) & mask
+        if sel.any():
+            v = float(np.sqrt(np.mean(r[sel] ** 2)))
+            ax.plot([x[sel][0]] * 2, [-v, v], "kd", ms=4)
+
+
+def _binned(ax, x, r, bins: int = 8):
+    if x.size < 2 * bins or np.ptp(x) == 0:
+        return
+    edges = np.unique(np.quantile(x, np.linspace(0, 1, bins + 1)))
+    if edges.size < 3:
+        return
+    idx = np.clip(np.searchsorted(edges, x, side="right") - 1, 0, edges.size - 2)
+    centres, means, errs = [], [], []
+    for b in range(edges.size - 1):
+        sel = idx == b
+        if sel.sum() >= 2:
+            centres.append(float(np.mean(x[sel])))
+            means.append(float(np.mean(r[sel])))
+            errs.append(2 * float(np.std(r[sel], ddof=1)) / math.sqrt(sel.sum()))
+    ax.errorbar(centres, means, yerr=errs, color="k", lw=1.2, capsize=2)
+
+
+def ranking_figure(ranking):
+    """ΔAIC of every ranked effect (significant ones filled)."""
+    rows = ranking.rows
+    if not rows:
+        return None
+    fig = _figure(6.0, 0.5 + 0.45 * len(rows))
+    ax = fig.subplots()
+    y = np.arange(len(rows))[::-1]
+    d = np.array([r.delta_aic for r in rows])
+    colours = ["C3" if ranking.significant(r) else "0.7" for r in rows]
+    ax.barh(y, d, color=colours)
+    ax.set_yticks(y, [r.id for r in rows])
+    ax.axvline(0, color="k", lw=0.6)
+    if np.any(np.abs(d) > 50):
+        ax.set_xscale("symlog", linthresh=10)
+    ax.set_xlabel(f"ΔAIC against {ranking.current.label} (red: significant)")
+    return fig
+
+
+def ladder_figure(diagnosis):
+    """rms after each rung (bars), leave-one-out rms (dots) and the noise level (line)."""
+    rungs = diagnosis.rungs
+    exp = diagnosis.experiment
+    rms = np.array([r.model.rms for r in rungs])
+    factor, unit = display_scale(exp.unit, rms)
+    fig = _figure(1.8 + 1.4 * len(rungs), 3.2)
+    ax = fig.subplots()
+    x = np.arange(len(rungs))
+    ax.bar(x, rms * factor, color=["0.6"] + ["C0"] * (len(rungs) - 1))
+    loo = [r.model.loo_rms for r in rungs]
+    if all(v is not None for v in loo):
+        ax.plot(x, np.array(loo) * factor, "ko", ms=4, label="leave-one-out rms")
+    ax.axhline(diagnosis.noise_rms * factor, color="C3", ls="--", label="noise")
+    ax.set_xticks(x, ["base"] + [f"+ {r.added}" for r in rungs[1:]], fontsize=8)
+    ax.set_ylabel(f"rms [{unit}]")
+    ax.set_title("error ladder")
+    ax.legend(fontsize=7)
+    return fig
+
+
+def intervals_figure(model):
+    """Each global parameter of ``model`` with its 95 % interval (one small panel each)."""
+    est = model.global_estimates()
+    if not est:
+        return None
+    fig = _figure(2.2 * len(est) + 0.5, 2.4)
+    axes = np.atleast_1d(fig.subplots(1, len(est)))
+    for ax, (name, e) in zip(axes, est.items()):
+        lo, hi = e.ci95
+        ok = math.isfinite(lo) and math.isfinite(hi)
+        ax.errorbar([0], [e.value], yerr=[[e.value - lo], [hi - e.value]] if ok else None, fmt="o", capsize=4)
+        ax.set_xticks([])
+        ax.set_title(f"{name} [{e.unit}]" if e.unit else name, fontsize=8)
+        ax.tick_params(labelsize=7)
+    fig.suptitle(f"parameters of {model.label} (95 % intervals)", fontsize=9)
+    return fig
+
+
+def profile_figure(ranking):
+    profs = [(r.id, p) for r in ranking.rows for p in r.profiles.values()]
+    if not profs:
+        return None
+    from .ranking import PROFILE_LIMIT
+    fig = _figure(3.0 * len(profs) + 0.5, 2.6)
+    axes = np.atleast_1d(fig.subplots(1, len(profs)))
+    for ax, (eid, p) in zip(axes, profs):
+        ax.plot(p.values, p.delta, "o-", ms=3)
+        ax.axhline(PROFILE_LIMIT, color="C3", ls="--", lw=0.8)
+        ax.set_xlabel(f"{p.name} ({eid})", fontsize=8)
+        ax.set_ylabel("2 Δ log-likelihood", fontsize=8)
+        ax.set_title("flat" if p.flat else "curved", fontsize=8)
+        ax.tick_params(labelsize=7)
+    return fig

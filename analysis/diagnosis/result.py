@@ -1,0 +1,252 @@
+"""The result of a diagnosis: ladder, rankings, verdict; JSON, text, HTML.
+
+``Diagnosis.to_json()`` is the document of shared/CASES.md ("Output of
+skisnow diagnose"): its keys ``experiment``, ``base``, ``ranking``,
+``missing_effect``, ``final``, ``noise_rms`` and ``unexplained`` come first and
+mean what the contract says; further keys (``verdict``, ``ladder``,
+``skipped``, ``confounded``, ``whiteness``, ``outliers``, ``checks``, ...)
+follow.  ``rms`` values are over the residual components used in the fit
+(outliers that were left out are listed under ``outliers``).
+"""
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .model_fit import ModelFit, _clean
+from .ranking import Ranking
+from .tables import ladder_html, ladder_table, ranking_html, ranking_table
+
+MARKER = "skisnow diagnose"   # written into every JSON and HTML file of ours
+
+
+@dataclass
+class Rung:
+    """One step of the error ladder: the model after adding ``added`` (``how``: base, user, auto)."""
+
+    model: ModelFit
+    added: str | None
+    how: str
+    effects: list = field(default_factory=list)
+    ranking: Ranking | None = None
+
+    def to_json(self) -> dict:
+        m = self.model
+        return {"effects": list(m.effects), "added": self.added, "how": self.how, "rms": _clean(m.rms),
+                "loo_rms": _clean(m.loo_rms), "aic": _clean(m.aic), "bic": _clean(m.bic),
+                "consistent_with_noise": m.consistent, "noise_sigma": _clean(m.noise.sigma),
+                "noise_rho": _clean(m.noise.rho), "parameters": m.parameters_json(), "notes": list(m.notes)}
+
+
+class Ladder(list):
+    """The rungs base -> + effect -> ..., with a table."""
+
+    def __init__(self, rungs, sigma=None, unit=""):
+        super().__init__(rungs)
+        self.sigma, self.unit = sigma, unit
+
+    @property
+    def rms(self) -> list[float]:
+        return [r.model.rms for r in self]
+
+    def table(self) -> str:
+        return ladder_table(self, self.sigma)
+
+    def _repr_html_(self) -> str:
+        return ladder_html(self, self.sigma)
+
+
+@dataclass
+class Diagnosis:
+    """What :func:`~analysis.diagnosis.diagnose` found."""
+
+    experiment: Any
+    rungs: list[Rung]
+    rankings: list[Ranking]
+    steps: list
+    verdict: str
+    missing_effect: str | None
+    unexplained: bool
+    outliers: list[dict]
+    checks: dict
+    options: dict
+    candidates: list
+    seconds: float = 0.0
+    notes: list[str] = field(default_factory=list)
+
+    # -- views ---------------------------------------------------------------------------
+    @property
+    def base(self) -> ModelFit:
+        return self.rungs[0].model
+
+    @property
+    def final(self) -> ModelFit:
+        return self.rungs[-1].model
+
+    @property
+    def ranking(self) -> Ranking:
+        """The ranking against the model before the first automatic addition."""
+        return self.rankings[0]
+
+    @property
+    def ladder(self) -> Ladder:
+        return Ladder(self.rungs, self.noise_rms, self.experiment.unit)
+
+    @property
+    def noise_rms(self) -> float:
+        """The noise standard deviation: the case's when known, else the final model's estimate."""
+        return self.experiment.sigma if self.experiment.sigma is not None else self.final.noise.sigma
+
+    @property
+    def noise_known(self) -> bool:
+        return self.experiment.sigma is not None
+
+    def add(self, *effects, **options) -> "Diagnosis":
+        """The diagnosis again with ``effects`` added by hand after the ones added before."""
+        from .engine import diagnose
+
+        opts = dict(self.options)
+        opts.update(options)
+        opts["add"] = list(opts.get("add", [])) + list(effects)
+        opts["candidates"] = self.candidates if opts.get("candidates") is None else opts["candidates"]
+        return diagnose(self.experiment, **opts)
+
+    # -- JSON ------------------------------------------------------------------------------
+    def to_json(self) -> dict:
+        exp = self.experiment
+        doc = {
+            "experiment": exp.kind,
+            "base": self.base.to_json(),
+            "ranking": self.ranking.to_json(),
+            "missing_effect": self.missing_effect,
+            "final": self.final.to_json(),
+            "noise_rms": _clean(self.noise_rms),
+            "unexplained": bool(self.unexplained),
+            "verdict": self.verdict,
+            "noise_known": self.noise_known,
+            "title": exp.title,
+            "case": str(exp.source) if exp.source else None,
+            "measured": exp.measured,
+            "unit": exp.unit,
+            "ladder": [r.to_json() for r in self.rungs],
+            "decisions": [s.reason for s in self.steps],
+            "skipped": [s.to_json() for s in self.ranking.skipped],
+            "confounded": [p.to_json() for p in self.ranking.pairs],
+            "whiteness": {"base": self.base.whiteness.to_dict(), "final": self.final.whiteness.to_dict()},
+            "outliers": list(self.outliers),
+            "checks": self.checks,
+            "options": {k: v for k, v in self.options.items()},
+            "seconds": self.seconds,
+            "generator": MARKER,
+        }
+        return _plain(doc)
+
+    def write_json(self, path, *, overwrite: bool = False) -> Path:
+        path = Path(path)
+        refuse_foreign(path, overwrite)
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(self.to_json(), indent=2) + "\n", encoding="utf-8")
+        return path
+
+    def report(self, path, *, overwrite: bool = False) -> Path:
+        """Write the single-file HTML report (plots embedded) to ``path``."""
+        from .report_html import write_report
+
+        path = Path(path)
+        refuse_foreign(path, overwrite)
+        return write_report(self, path)
+
+    # -- text ------------------------------------------------------------------------------
+    def verdict_text(self) -> str:
+        unit = self.experiment.unit
+        if self.verdict == "none":
+            return (f"none: the base model explains the data (rms {self.base.rms:.4g} {unit}, "
+                    f"noise {self.noise_rms:.4g} {unit})")
+        if self.verdict == "confounded":
+            row = self.ranking.rows[0]
+            return f"confounded: {row.id} helps but is not pinned down: " + "; ".join(row.confounded)
+        if self.verdict == "unexplained":
+            extra = f" after adding {', '.join(self.final.effects)}" if self.final.effects else ""
+            failed = ", ".join(self.final.whiteness.failed()) or "tests"
+            return (f"unexplained: structure remains in the residuals{extra} that no library effect removes "
+                    f"(rms {self.final.rms:.4g} {unit}, noise {self.noise_rms:.4g} {unit}; failed: {failed})")
+        return (f"missing effect: {self.verdict}; error {self.base.rms:.4g} -> {self.final.rms:.4g} {unit} "
+                f"(noise {self.noise_rms:.4g} {unit}); the residuals are now consistent with noise")
+
+    def summary(self) -> str:
+        exp, base = self.experiment, self.base
+        sigma = self.noise_rms
+        groups = len(set(exp.groups.tolist())) if hasattr(exp.groups, "tolist") else "?"
+        lines = [f"{exp.describe()}: {exp.measured} [{exp.unit}]",
+                 f"noise: sigma = {sigma:.4g} {exp.unit} ({'known' if self.noise_known else 'estimated'}); "
+                 f"{base.residuals.size} residual components in {groups} {exp.series_name}(s)"
+                 + (f"; {len(self.outliers)} outlier(s) left out" if self.outliers else "")]
+        w = base.whiteness
+        tests = ", ".join(f"{k} p={v['p_value']:.2g}" for k, v in w.tests.items())
+        lines.append(f"base model: rms {base.rms:.4g} {exp.unit} ({base.rms / sigma:.2f} x noise); "
+                     f"{'consistent with noise' if w.consistent else 'NOT consistent with noise'} ({tests})")
+        for rung, ranking in zip([r for r in self.rungs if r.ranking is not None], self.rankings):
+            lines.append("")
+            lines.append(f"ranking against {ranking.current.label}:")
+            lines.append(ranking_table(ranking, sigma))
+        lines.append("")
+        lines.append("decisions:")
+        lines += [f"  {s.reason}" for s in self.steps]
+        lines.append("")
+        lines.append("error ladder:")
+        lines.append(self.ladder.table())
+        for key, rows in self.checks.items():
+            for row in rows:
+                lines.append(f"check ({key}): " + ", ".join(f"{k} = {_fmt(v)}" for k, v in row.items()))
+        lines.append("")
+        lines.append(f"verdict: {self.verdict_text()}")
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.summary()
+
+    def _repr_html_(self) -> str:
+        import html as h
+
+        sigma = self.noise_rms
+        parts = [f"<h3>{h.escape(self.experiment.describe())}</h3>",
+                 f"<p><b>verdict:</b> {h.escape(self.verdict_text())}</p>",
+                 f"<p>ranking against {h.escape(self.ranking.current.label)}</p>",
+                 ranking_html(self.ranking, sigma), "<p>error ladder</p>", ladder_html(self.rungs, sigma)]
+        return "\n".join(parts)
+
+
+def _fmt(v):
+    return f"{v:.4g}" if isinstance(v, float) else str(v)
+
+
+def _plain(x):
+    if isinstance(x, dict):
+        return {str(k): _plain(v) for k, v in x.items()}
+    if isinstance(x, (list, tuple)):
+        return [_plain(v) for v in x]
+    if hasattr(x, "item") and callable(x.item) and getattr(x, "ndim", 1) == 0:
+        x = x.item()
+    if isinstance(x, float) and not math.isfinite(x):
+        return None
+    if isinstance(x, (str, int, float, bool)) or x is None:
+        return x
+    return str(x)
+
+
+def refuse_foreign(path: Path, overwrite: bool) -> None:
+    """Refuse to replace a file that skisnow diagnose did not write, unless ``overwrite``."""
+    if overwrite or not path.exists():
+        return
+    if path.is_dir():
+        raise IsADirectoryError(f"{path} is a folder, not a file")
+    try:
+        head = path.read_text(encoding="utf-8", errors="replace")
+    except OSError:
+        head = ""
+    if MARKER not in head:
+        raise FileExistsError(f"{path} exists and was not written by skisnow diagnose; "
+                              "choose another name or pass --overwrite")

@@ -1,0 +1,344 @@
+"""Is what is left over noise?  Noise level, noise correlation, outliers, whiteness tests.
+
+Residuals come in *series* (one per group: a run's track, a load step's
+penetration profile, a camera's frames), each in its natural order.  The noise
+model of the diagnosis is a stationary AR(1) process within each series and
+independent series:
+
+    r_1 ~ N(0, sigma^2),   r_t | r_(t-1) ~ N(rho r_(t-1), sigma^2 (1 - rho^2)),
+
+with sigma the marginal standard deviation (the case's ``[noise]`` value when
+known) and 0 <= rho <= RHO_MAX.  rho = 0 is white noise.  Every model's
+likelihood is maximized over rho (and sigma when unknown), so that correlated
+measurement noise (a wavy snow surface under the survey points) is not taken
+for a missing effect.
+
+Tests on residuals, each a p-value small when structure is left:
+
+- variance: sum r^2 / sigma^2 against its null distribution (sigma known only);
+- Ljung-Box on the AR(1) innovations (lags pooled over the series), one-sided
+  for positive autocorrelation (the trace of smooth structure);
+- runs test (Wald-Wolfowitz) on the signs of the innovations (too few runs).
+
+Noise estimation without a model: :func:`robust_sigma` from the median
+absolute first difference (insensitive to smooth structure and to outliers);
+:func:`find_outliers` flags isolated points far from their neighbours' median.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import stats
+from scipy.optimize import minimize_scalar
+
+RHO_MAX = 0.95
+MAD_TO_SIGMA = 1.0 / stats.norm.ppf(0.75)   # 1.4826
+
+
+def series(groups: np.ndarray, mask: np.ndarray | None = None) -> list[np.ndarray]:
+    """Index arrays of each series (consecutive equal group labels keep their order)."""
+    groups = np.asarray(groups)
+    idx = np.arange(groups.size) if mask is None else np.flatnonzero(mask)
+    out = []
+    for g in dict.fromkeys(groups[idx].tolist()):
+        out.append(idx[groups[idx] == g])
+    return out
+
+
+# -- the AR(1) likelihood ------------------------------------------------------------
+def _ar1_terms(r: np.ndarray, parts: list[np.ndarray], rho: float) -> tuple[float, int]:
+    """Q = sum over series of r_1^2 + sum (r_t - rho r_(t-1))^2 / (1 - rho^2); and n - G."""
+    q, inner = 0.0, 0
+    scale = 1.0 - rho * rho
+    for ix in parts:
+        x = r[ix]
+        q += float(x[0] ** 2)
+        if x.size > 1:
+            d = x[1:] - rho * x[:-1]
+            q += float(d @ d) / scale
+            inner += x.size - 1
+    return q, inner
+
+
+def ar1_loglik(r, groups, rho: float, sigma: float | None = None, mask=None) -> float:
+    """Gaussian AR(1) log-likelihood of residuals ``r``; sigma None: its ML estimate."""
+    r = np.asarray(r, dtype=float)
+    parts = series(groups, mask)
+    n = int(sum(ix.size for ix in parts))
+    q, inner = _ar1_terms(r, parts, rho)
+    log_det = inner * math.log(1.0 - rho * rho)
+    if sigma is None:
+        s2 = max(q / n, 1e-300)
+        return -0.5 * (n * math.log(2 * math.pi * s2) + log_det + n)
+    return -0.5 * (n * math.log(2 * math.pi * sigma ** 2) + log_det + q / sigma ** 2)
+
+
+@dataclass(frozen=True)
+class NoiseFit:
+    """The noise model that maximizes the likelihood of one set of residuals."""
+
+    sigma: float          # marginal standard deviation (known, or its ML estimate)
+    rho: float            # AR(1) coefficient within series
+    sigma_known: bool
+    loglik: float
+    n: int                # residual components used (outliers excluded)
+
+    @property
+    def n_parameters(self) -> int:
+        """Noise parameters estimated: rho (when allowed) and sigma when unknown."""
+        return int(not self.sigma_known) + 1
+
+
+def fit_noise(r, groups, *, sigma: float | None = None, correlated: bool = True,
+              mask=None) -> NoiseFit:
+    """Maximize the AR(1) likelihood over rho in [0, RHO_MAX] (rho = 0 if not ``correlated``)."""
+    r = np.asarray(r, dtype=float)
+    parts = series(groups, mask)
+    n = int(sum(ix.size for ix in parts))
+
+    def nll(rho):
+        return -ar1_loglik(r, groups, rho, sigma, mask)
+
+    best_rho, best = 0.0, nll(0.0)
+    if correlated and any(ix.size > 2 for ix in parts):
+        res = minimize_scalar(nll, bounds=(0.0, RHO_MAX), method="bounded", options={"xatol": 1e-5})
+        if res.fun < best:
+            best_rho, best = float(res.x), float(res.fun)
+    if sigma is None:
+        q, _ = _ar1_terms(r, parts, best_rho)
+        s = math.sqrt(max(q / n, 1e-300))
+    else:
+        s = float(sigma)
+    return NoiseFit(sigma=s, rho=best_rho, sigma_known=sigma is not None, loglik=-best, n=n)
+
+
+def innovations(r, groups, rho: float, mask=None) -> tuple[np.ndarray, np.ndarray]:
+    """AR(1)-whitened residuals (unit marginal scale kept) and their series labels."""
+    r = np.asarray(r, dtype=float)
+    out, labels = [], []
+    for k, ix in enumerate(series(groups, mask)):
+        x = r[ix]
+        u = np.empty_like(x)
+        u[0] = x[0]
+        u[1:] = (x[1:] - rho * x[:-1]) / math.sqrt(1.0 - rho * rho)
+        out.append(u)
+        labels.append(np.full(x.size, k))
+    if not out:
+        return np.zeros(0), np.zeros(0, dtype=int)
+    return np.concatenate(out), np.concatenate(labels)
+
+
+def ar1_block(m: int, rho: float) -> np.ndarray:
+    """Correlation matrix rho^|i-j| of one series of length m."""
+    i = np.arange(m)
+    return rho ** np.abs(i[:, None] - i[None, :])
+
+
+def draw_noise(groups, sigma: float, rho: float, rng: np.random.Generator) -> np.ndarray:
+    """One realization of the AR(1) noise model on the residual layout ``groups``."""
+    groups = np.asarray(groups)
+    out = np.zeros(groups.size)
+    for ix in series(groups):
+        e = rng.standard_normal(ix.size)
+        x = np.empty(ix.size)
+        x[0] = e[0]
+        for t in range(1, ix.size):
+            x[t] = rho * x[t - 1] + math.sqrt(1.0 - rho * rho) * e[t]
+        out[ix] = sigma * x
+    return out
+
+
+# -- noise level and outliers without a model ----------------------------------------
+def robust_sigma(r, groups, mask=None) -> float:
+    """sigma from the median absolute second difference within series, / sqrt(6) (white noise).
+
+    A smooth model error changes second differences little and outliers do not
+    move a median, so this estimates the white part of the noise (under AR(1)
+    noise it is biased low).
+    """
+    r = np.asarray(r, dtype=float)
+    diffs = [np.diff(r[ix], 2) for ix in series(groups, mask) if ix.size > 2]
+    if not diffs:
+        return float("nan")
+    d = np.concatenate(diffs)
+    return float(MAD_TO_SIGMA * np.median(np.abs(d - np.median(d))) / math.sqrt(6.0))
+
+
+def _local_deviation(x: np.ndarray, j: int, keep: np.ndarray, window: int) -> float:
+    """|x_j - prediction| / sqrt(1 + leverage): the prediction a quadratic in the index through
+    the 2 ``window`` nearest kept neighbours, the best of the fits that leave one of them out
+    (so that a second gross error among the neighbours does not hide or fake this one)."""
+    others = np.flatnonzero(keep)
+    others = others[others != j]
+    if others.size < 5:
+        return 0.0
+    idx = others[np.argsort(np.abs(others - j), kind="stable")[: 2 * window]]
+    best = None
+    for drop in range(-1, idx.size):
+        use = idx if drop < 0 else np.delete(idx, drop)
+        t = (use - j).astype(float)
+        X = np.column_stack([np.ones_like(t), t, t * t])
+        coef, *_ = np.linalg.lstsq(X, x[use], rcond=None)
+        rss = float(np.sum((x[use] - X @ coef) ** 2)) / max(use.size - 3, 1)
+        if best is None or rss < best[0] * (0.5 if drop >= 0 else 1.0):
+            lev = float(np.linalg.pinv(X.T @ X)[0, 0])
+            best = (rss if drop < 0 else rss, coef[0], lev)
+    _, pred, lev = best
+    return abs(x[j] - pred) / math.sqrt(1.0 + lev)
+
+
+def find_outliers(r, groups, sigma: float, *, threshold: float = 5.0, window: int = 3,
+                  known: np.ndarray | None = None) -> np.ndarray:
+    """Mask of isolated gross errors: points farther than ``threshold`` sigma from a local
+    quadratic through their neighbours (``window`` on each side) within each series.
+
+    The worst point is flagged first and left out of its neighbours' predictions,
+    then the next; smooth structure (a model error) moves a point together with
+    its neighbours and is not flagged.  ``known`` outliers stay flagged and out of
+    the neighbours' fits.
+    """
+    r = np.asarray(r, dtype=float)
+    flag = np.zeros(r.size, dtype=bool) if known is None else np.asarray(known, dtype=bool).copy()
+    if not (sigma > 0 and math.isfinite(sigma)):
+        return flag
+    for ix in series(groups):
+        x = r[ix]
+        keep = ~flag[ix]
+        while keep.sum() > 5:
+            dev = np.array([_local_deviation(x, j, keep, window) if keep[j] else 0.0 for j in range(x.size)])
+            j = int(np.argmax(dev))
+            if dev[j] <= threshold * sigma:
+                break
+            keep[j] = False
+            flag[ix[j]] = True
+    return flag
+
+
+# -- tests -------------------------------------------------------------------------
+def ljung_box(x, labels, lags: int, first: int = 1) -> tuple[float, float, int]:
+    """(Q+, p, lags used): the one-sided Ljung-Box test for *positive* autocorrelation.
+
+    c_h is the lag-h autocorrelation pooled over the series (c_h ~ N(0, 1/N_h)
+    under white noise, N_h the lag-h pairs); Q+ = sum over the lags h = first ..
+    lags with c_h > 0 of N_h c_h^2.  Under white noise each term is 0 or chi2(1)
+    with probability 1/2, so Q+ follows the chi-bar-squared mixture
+    sum_j C(H, j) 2^-H chi2(j) (H lags), the same mixture as a likelihood-ratio
+    test on a boundary (:func:`analysis.diagnosis.ranking.mixture_p_value`).
+    Smooth structure left by a missing effect gives positive autocorrelation; an
+    alternating pattern (negative c_h) is not counted.  ``first = 2`` skips lag 1
+    when the residuals were whitened with an estimated AR(1) coefficient.
+    """
+    from .ranking import mixture_p_value
+
+    x = np.asarray(x, dtype=float)
+    labels = np.asarray(labels)
+    parts = series(labels)
+    var = float(x @ x) / max(x.size, 1)
+    if var <= 0 or lags < first:
+        return 0.0, 1.0, 0
+    q, used = 0.0, 0
+    for h in range(first, lags + 1):
+        num, pairs = 0.0, 0
+        for ix in parts:
+            v = x[ix]
+            if v.size > h:
+                num += float(v[:-h] @ v[h:])
+                pairs += v.size - h
+        if pairs < 4:
+            break
+        c = num / pairs / var
+        if c > 0:
+            q += pairs * c * c
+        used += 1
+    if used == 0:
+        return 0.0, 1.0, 0
+    return q, mixture_p_value(q, 0, used), used
+
+
+def runs_test(x, labels) -> tuple[float, float]:
+    """(z, p) of the Wald-Wolfowitz runs test on signs, pooled over series; p is the
+    lower tail (too few sign changes: residuals that stay on one side)."""
+    x = np.asarray(x, dtype=float)
+    runs, mean, var = 0.0, 0.0, 0.0
+    for ix in series(np.asarray(labels)):
+        s = x[ix] > 0
+        m = s.size
+        npos, nneg = int(s.sum()), int(m - s.sum())
+        if m < 2 or npos == 0 or nneg == 0:
+            continue
+        runs += 1 + int(np.sum(s[1:] != s[:-1]))
+        mean += 1 + 2.0 * npos * nneg / m
+        var += 2.0 * npos * nneg * (2.0 * npos * nneg - m) / (m * m * (m - 1))
+    if var <= 0:
+        return 0.0, 1.0
+    z = (runs - mean) / math.sqrt(var)
+    return z, float(stats.norm.cdf(z))
+
+
+def variance_test(r, sigma: float, k: int, rho: float = 0.0, mask=None) -> tuple[float, float]:
+    """(ratio, p): sum r^2 / sigma^2 against (n - k) degrees of freedom; p is the upper tail.
+
+    White noise: chi-square.  AR(1) noise: normal approximation with the variance
+    2 n (1 + rho^2) / (1 - rho^2) of a sum of squared AR(1) values.
+    """
+    r = np.asarray(r, dtype=float)
+    if mask is not None:
+        r = r[mask]
+    n = r.size
+    t = float(r @ r) / sigma ** 2
+    dof = max(n - k, 1)
+    if rho < 1e-6:
+        return t / dof, float(stats.chi2.sf(t, dof))
+    sd = math.sqrt(2.0 * n * (1 + rho * rho) / (1 - rho * rho))
+    return t / dof, float(stats.norm.sf((t - dof) / sd))
+
+
+@dataclass
+class WhitenessReport:
+    """Tests of one set of residuals against the noise model."""
+
+    noise: NoiseFit
+    tests: dict[str, dict] = field(default_factory=dict)   # name -> {"statistic", "p_value", "what"}
+    alpha: float = 0.01
+
+    @property
+    def consistent(self) -> bool:
+        """True when no test finds structure at level ``alpha`` (Bonferroni over the tests)."""
+        return not self.failed()
+
+    def failed(self) -> list[str]:
+        ps = [t["p_value"] for t in self.tests.values() if t.get("p_value") is not None]
+        return [name for name, t in self.tests.items()
+                if t.get("p_value") is not None and t["p_value"] < self.alpha / max(len(ps), 1)]
+
+    def to_dict(self) -> dict:
+        return {"consistent_with_noise": self.consistent, "alpha": self.alpha,
+                "sigma": self.noise.sigma, "sigma_known": self.noise.sigma_known, "rho": self.noise.rho,
+                "tests": {k: dict(v) for k, v in self.tests.items()}}
+
+
+def whiteness(r, groups, *, k: int, noise: NoiseFit, mask=None, alpha: float = 0.01,
+              lags: int | None = None) -> WhitenessReport:
+    """Variance (sigma known), Ljung-Box and runs tests of the residuals ``r`` of a model
+    with ``k`` fitted parameters, under the noise model ``noise``."""
+    r = np.asarray(r, dtype=float)
+    u, labels = innovations(r, groups, noise.rho, mask)
+    lengths = [ix.size for ix in series(groups, mask)]
+    if lags is None:
+        lags = int(min(10, max(1, np.median(lengths) // 4))) if lengths else 1
+    report = WhitenessReport(noise=noise, alpha=alpha)
+    if noise.sigma_known:
+        ratio, p = variance_test(r, noise.sigma, k, noise.rho, mask)
+        report.tests["variance"] = {"statistic": ratio, "p_value": p,
+                                    "what": "sum of squared residuals / (sigma^2 (n - k)); near 1 for noise"}
+    first = 2 if noise.rho > 0 else 1
+    q, p, used = ljung_box(u, labels, lags + first - 1, first=first)
+    report.tests["ljung_box"] = {"statistic": q, "p_value": p, "lags": used,
+                                 "what": f"one-sided Ljung-Box (positive autocorrelation) of the AR(1) "
+                                         f"innovations, {used} lags from lag {first}"}
+    z, p = runs_test(u, labels)
+    report.tests["runs"] = {"statistic": z, "p_value": p,
+                            "what": "runs test on the signs of the innovations (z < 0: too few runs)"}
+    return report

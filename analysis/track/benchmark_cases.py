@@ -1,0 +1,99 @@
+"""Benchmark points of the turn_track diagnosis: generate a case with a hidden effect, write it,
+diagnose it from its folder, score it (:mod:`analysis.diagnosis.benchmark`)."""
+from __future__ import annotations
+
+import tempfile
+import time
+from pathlib import Path
+
+from ..diagnosis.benchmark import DETECTABLE, score_case
+from .synthetic import DESIGNS, LIBRARY, PARAMETER_OF, base_misfit, noise_free, value_for_strength, write_turn_case
+
+SIGMA = 0.02   # m, the survey noise of every benchmark case
+
+
+def distinguishable(effect: str, value: float, design, seed: int, sigma: float) -> bool:
+    """Does every other library effect leave a detectable misfit on the noise-free data?"""
+    from .effects import EFFECTS
+
+    exp = noise_free(effect, value, design, seed)
+    for other in LIBRARY:
+        if other == effect:
+            continue
+        fit = exp.fit([EFFECTS[other]], start={p.name: p.start for p in EFFECTS[other].parameters})
+        if fit.rss / sigma ** 2 < DETECTABLE:
+            return False
+    return True
+
+
+def run_turn_case(point: dict) -> dict:
+    """One benchmark case: ``effect`` (or None), ``strength`` (x noise), ``noise``, ``design``, ``seed``,
+    ``known_sigma`` and ``sign`` (+1/-1: which way a radius scale goes)."""
+    effect = point.get("effect") or None
+    design = DESIGNS[point.get("design", "sweep")]
+    seed = int(point.get("seed", 0))
+    strength = float(point.get("strength", 0.0))
+    t0 = time.perf_counter()
+    value = 0.0
+    if effect:
+        value = value_for_strength(effect, strength, design=design, sigma=SIGMA, seed=seed)
+        if effect == "effective_radius" and point.get("sign", 1) < 0:
+            value = 2.0 - value
+    rms, n = base_misfit(effect, value, design, seed) if effect else (0.0, design.points * len(design.edges_deg))
+    real_strength = rms / SIGMA
+    sep = distinguishable(effect, value, design, seed, SIGMA) if effect in LIBRARY else True
+    setup = time.perf_counter() - t0
+    from ..diagnosis import diagnose
+
+    with tempfile.TemporaryDirectory(prefix="skisnow_bench_") as tmp:
+        folder = Path(tmp) / "case"
+        write_turn_case(folder, effect, value, design=design, sigma=SIGMA, noise=point.get("noise", "white"),
+                        known_sigma=bool(point.get("known_sigma", True)), seed=seed)
+        d = diagnose(folder)
+        t_base = time.perf_counter()
+        d.experiment.fit([])
+        t_base = time.perf_counter() - t_base
+    return score_case(d, truth_effect=effect, in_library=effect in LIBRARY or effect is None,
+                      parameter=PARAMETER_OF.get(effect), value=value, sigma=SIGMA, strength=real_strength,
+                      n=n, distinguishable=sep,
+                      extra={"kind": "turn_track", "noise": point.get("noise", "white"), "design": design.name,
+                             "seed": seed, "setup_seconds": setup, "base_fit_seconds": t_base,
+                             "requested_strength": strength})
+
+
+def turn_points(full: bool = True) -> list[dict]:
+    """The benchmark's turn_track points (``full=False``: the fast subset of the tests)."""
+    pts = []
+    seed = 100
+    strengths = (0.3, 1.0, 3.0, 10.0) if full else (3.0, 10.0)
+    noises = ("white", "correlated", "outliers")
+    for effect in LIBRARY:
+        for k, strength in enumerate(strengths):
+            noise = noises[(k + LIBRARY.index(effect)) % 3] if full else "white"
+            seed += 1
+            pts.append({"effect": effect, "strength": strength, "noise": noise, "design": "sweep", "seed": seed,
+                        "sign": -1 if seed % 2 else 1})
+    if full:
+        for effect in LIBRARY:
+            seed += 1
+            pts.append({"effect": effect, "strength": 3.0, "noise": "white", "design": "sparse", "seed": seed})
+        for effect in ("penetration", "effective_radius"):
+            seed += 1
+            pts.append({"effect": effect, "strength": 5.0, "noise": "white", "design": "single_edge", "seed": seed})
+        for noise in noises:
+            for design in ("sweep", "sparse"):
+                for rep in range(2):
+                    seed += 1
+                    pts.append({"effect": None, "noise": noise, "design": design, "seed": seed})
+        seed += 1
+        pts.append({"effect": None, "noise": "white", "design": "sweep", "seed": seed, "known_sigma": False})
+        for effect in ("shrinking", "wobble", "radius_scatter"):
+            for strength in (3.0, 10.0):
+                seed += 1
+                pts.append({"effect": effect, "strength": strength, "noise": "white", "design": "sweep",
+                            "seed": seed})
+    else:
+        pts += [{"effect": None, "noise": n, "design": "sweep", "seed": 900 + i} for i, n in enumerate(noises)]
+        pts += [{"effect": "shrinking", "strength": 10.0, "noise": "white", "design": "sweep", "seed": 950},
+                {"effect": "wobble", "strength": 5.0, "noise": "white", "design": "sweep", "seed": 951}]
+    return pts

@@ -1,0 +1,68 @@
+"""``skisnow diagnose CASE_DIR``: where does the model fail, which effect is missing (docs/diagnosis.md)."""
+from __future__ import annotations
+
+import sys
+import time
+
+
+def register(subparsers) -> None:
+    p = subparsers.add_parser(
+        "diagnose", help="fit the base model to a measurement case, rank the missing effects, add, refit",
+        description="Fit the base model of the case in CASE_DIR (shared/CASES.md), show where it fails, rank "
+                    "every library effect of the case's kind, add the one the data support, refit, and print "
+                    "the error ladder.  --json writes the JSON of CASES.md, --report a single-file HTML report.")
+    p.add_argument("case", metavar="CASE_DIR", help="folder with case.toml and its CSV files")
+    p.add_argument("--add", metavar="EFFECT", nargs="+", default=[], action="extend",
+                   help="effect id(s) to add to the model first, in order")
+    p.add_argument("--json", metavar="OUT.json", help="write the diagnosis as JSON (shared/CASES.md)")
+    p.add_argument("--report", metavar="OUT.html", help="write the HTML report (plots embedded)")
+    p.add_argument("--no-auto", action="store_true", help="rank the effects but add none automatically")
+    p.add_argument("--p-value", choices=("mixture", "bootstrap"), default="mixture",
+                   help="likelihood-ratio p-values from the chi-bar-squared mixture (default) or a "
+                        "parametric bootstrap")
+    p.add_argument("--bootstrap", type=int, default=199, metavar="N", help="bootstrap draws (default 199)")
+    p.add_argument("--alpha", type=float, default=0.01, help="significance level over all effects (default 0.01)")
+    p.add_argument("--white-noise", action="store_true", help="assume white noise (no AR(1) correlation)")
+    p.add_argument("--keep-outliers", action="store_true", help="do not leave isolated gross errors out")
+    p.add_argument("--overwrite", action="store_true", help="replace output files skisnow did not write")
+    p.add_argument("--quiet", action="store_true", help="no progress messages")
+    p.set_defaults(func=run)
+
+
+def progress_printer(quiet: bool):
+    t0 = time.perf_counter()
+
+    def say(message: str) -> None:
+        if not quiet:
+            print(f"[{time.perf_counter() - t0:6.1f} s] {message}", file=sys.stderr, flush=True)
+    return say
+
+
+def warn_plugins() -> None:
+    from analysis.diagnosis import plugin_errors
+    for name, problem in plugin_errors().items():
+        print(f"skisnow: warning: the '{name}' experiments are not available: {problem}", file=sys.stderr)
+
+
+def run(args) -> int:
+    from analysis.cases import load_case
+    from analysis.diagnosis import diagnose, load_experiment
+
+    if args.bootstrap < 1:
+        raise ValueError(f"--bootstrap must be >= 1, got {args.bootstrap}")
+    if not 0 < args.alpha < 1:
+        raise ValueError(f"--alpha must lie in (0, 1), got {args.alpha}")
+    warn_plugins()
+    case = load_case(args.case)
+    for w in case.warnings:
+        print(f"skisnow: warning: {w}", file=sys.stderr)
+    experiment = load_experiment(case)
+    d = diagnose(experiment, add=args.add, auto=not args.no_auto, alpha=args.alpha, p_value=args.p_value,
+                 bootstrap=args.bootstrap, correlated_noise=not args.white_noise, outliers=not args.keep_outliers,
+                 progress=progress_printer(args.quiet))
+    print(d.summary())
+    if args.json:
+        print(f"wrote {d.write_json(args.json, overwrite=args.overwrite)}")
+    if args.report:
+        print(f"wrote {d.report(args.report, overwrite=args.overwrite)}")
+    return 0

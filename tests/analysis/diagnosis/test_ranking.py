@@ -1,0 +1,109 @@
+"""Ranking statistics against closed forms and Monte-Carlo frequencies on the linear toy experiment.
+
+The p-value of a parameter on its bound is the chi-bar-squared mixture
+0.5 chi2(0) + 0.5 chi2(1) (Self & Liang 1987); it is checked here against the
+frequency of the likelihood-ratio statistic under the null, and against the
+parametric bootstrap of :func:`bootstrap_p_value`.
+"""
+import numpy as np
+import pytest
+from scipy import stats
+
+from analysis.diagnosis.model_fit import evaluate_model, loo_rms
+from analysis.diagnosis.ranking import (bootstrap_p_value, lr_statistic, mixture_p_value, rank_effects)
+
+from .toy import BROKEN, COLLINEAR, CURVE, DEAD, SHIFT, WAVE, ToyExperiment, toy_data
+
+
+def test_mixture_p_value_closed_forms():
+    assert mixture_p_value(0.0, 0, 1) == 1.0
+    assert mixture_p_value(2.7055, 0, 1) == pytest.approx(0.05, abs=1e-4)      # half of chi2_1's 10 %
+    assert mixture_p_value(3.0, 1, 0) == pytest.approx(stats.chi2.sf(3.0, 1))
+    assert mixture_p_value(4.0, 1, 2) == pytest.approx(0.25 * stats.chi2.sf(4, 1) + 0.5 * stats.chi2.sf(4, 2)
+                                                       + 0.25 * stats.chi2.sf(4, 3))
+
+
+def test_boundary_lr_statistic_follows_the_chi_bar_squared_mixture_under_the_null():
+    """Under the null (beta = 0, beta >= 0) half the statistics are 0 and P(LR >= 2.71) = 5 %."""
+    lrs = []
+    for seed in range(300):
+        exp = toy_data(beta=0.0, seed=seed)
+        base = evaluate_model(exp, [])
+        alt = evaluate_model(exp, [CURVE], starts=[{**base.values, "beta": 0.1}])
+        lrs.append(lr_statistic(base, alt))
+    lrs = np.array(lrs)
+    zero = np.mean(lrs < 1e-6)
+    lo, hi = stats.binom.ppf([0.0005, 0.9995], 300, 0.5) / 300
+    assert lo <= zero <= hi
+    lo, hi = stats.binom.ppf([0.0005, 0.9995], 300, 0.05) / 300
+    assert lo <= np.mean(lrs >= 2.7055) <= hi
+    # the naive chi2_1 p-value would be twice too large
+    assert np.mean(lrs >= stats.chi2.ppf(0.95, 1)) < 0.05
+
+
+def test_bootstrap_p_value_agrees_with_the_mixture():
+    exp = toy_data(beta=0.02, seed=11)
+    base = evaluate_model(exp, [])
+    alt = evaluate_model(exp, [CURVE], starts=[{**base.values, "beta": 0.1}])
+    lr = lr_statistic(base, alt)
+    p_mix = mixture_p_value(lr, 0, 1)
+    p_boot, draws = bootstrap_p_value(exp, base, [], CURVE, lr, n=199, rng=np.random.default_rng(0))
+    assert len(draws) == 199
+    assert abs(p_boot - p_mix) < 3 * np.sqrt(p_mix * (1 - p_mix) / 199) + 0.01
+    assert 0.35 < np.mean(np.array(draws) < 1e-6) < 0.65
+
+
+def test_linearized_leave_one_out_is_exact_for_the_linear_toy():
+    exp = toy_data(beta=0.0, seed=3)
+    fit = exp.fit([])
+    r, J, g = fit.residuals, fit.jacobian, exp.groups
+    press, n = 0.0, 0
+    for k in np.unique(g):
+        keep = g != k
+        A = np.column_stack([np.ones(keep.sum()), exp.x[keep]])
+        coef = np.linalg.lstsq(A, exp.y[keep], rcond=None)[0]
+        e = exp.y[~keep] - (coef[0] + coef[1] * exp.x[~keep])
+        press += float(e @ e)
+        n += e.size
+    assert loo_rms(J, r, g, np.ones(r.size, bool), [False, False], [None, None]) == pytest.approx(np.sqrt(press / n),
+                                                                                               rel=1e-8)
+
+
+def test_noise_aware_intervals_cover_under_correlated_noise():
+    """AR(1) noise (rho 0.7): the sandwich 95 % interval of c1 covers the truth about 95 % of the time,
+    the white-noise interval of the plain fit far less often."""
+    cover_sandwich, cover_white = [], []
+    for seed in range(200):
+        exp = toy_data(rho=0.7, seed=seed, n_series=6, m=20)
+        m = evaluate_model(exp, [])
+        lo, hi = m.estimates["c1"].ci95
+        cover_sandwich.append(lo <= 0.7 <= hi)
+        lo, hi = m.fit.parameters["c1"].ci95
+        cover_white.append(lo <= 0.7 <= hi)
+    lo, hi = stats.binom.ppf([0.0005, 0.9995], 200, 0.95) / 200
+    assert lo - 0.03 <= np.mean(cover_sandwich) <= hi
+    assert np.mean(cover_white) < 0.85
+
+
+def test_ranking_finds_the_curve_and_reports_trade_offs_flat_profiles_and_broken_effects():
+    exp = toy_data(beta=0.3, seed=5)
+    base = evaluate_model(exp, [])
+    ranking = rank_effects(exp, base, [], [CURVE, SHIFT, COLLINEAR, DEAD, BROKEN], profiles="all")
+    assert ranking.rows[0].id == "curve" and ranking.significant(ranking.rows[0])
+    rows = {r.id: r for r in ranking.rows}
+    assert any("trades off against c1" in c for c in rows["collinear"].confounded)
+    assert any("flat profile" in c or "not identifiable" in c for c in rows["dead"].confounded)
+    skipped = {s.effect: s for s in ranking.skipped}
+    assert skipped["broken"].kind == "failed" and "this user effect is broken" in skipped["broken"].reason
+
+
+def test_starts_that_disagree_are_reported():
+    rng = np.random.default_rng(8)
+    x = np.tile(np.linspace(0, 3, 40), 3)
+    y = 0.5 * np.sin(7.0 * x) + 0.05 * rng.standard_normal(x.size)
+    exp = ToyExperiment(x, y, np.repeat([0, 1, 2], 40), sigma=0.05)
+    base = evaluate_model(exp, [])
+    model = evaluate_model(exp, [WAVE], starts=[{**base.values, "amp": 0.5, "omega": 1.0},
+                                                 {**base.values, "amp": 0.5, "omega": 7.0}])
+    assert model.values["omega"] == pytest.approx(7.0, abs=0.05)
+    assert any(n.startswith("starts disagree") for n in model.notes)

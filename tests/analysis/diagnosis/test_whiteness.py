@@ -1,0 +1,144 @@
+"""Noise model and whiteness tests against independent references (dense Gaussian densities,
+hand-counted runs, Monte-Carlo frequencies)."""
+import math
+
+import numpy as np
+import pytest
+from scipy import stats
+
+from analysis.diagnosis.whiteness import (ar1_block, ar1_loglik, draw_noise, find_outliers, fit_noise,
+                                          innovations, ljung_box, robust_sigma, runs_test, variance_test,
+                                          whiteness)
+
+
+def ar1(n, rho, rng):
+    z = np.empty(n)
+    z[0] = rng.standard_normal()
+    for t in range(1, n):
+        z[t] = rho * z[t - 1] + math.sqrt(1 - rho * rho) * rng.standard_normal()
+    return z
+
+
+@pytest.mark.parametrize("rho", [0.0, 0.3, 0.8])
+def test_ar1_loglik_equals_the_dense_multivariate_normal(rho):
+    rng = np.random.default_rng(1)
+    groups = np.repeat([3, 7, 1], [6, 9, 4])
+    r = rng.standard_normal(groups.size) * 0.2
+    sigma = 0.25
+    ref = 0.0
+    for g in (3, 7, 1):
+        x = r[groups == g]
+        cov = sigma ** 2 * ar1_block(x.size, rho)
+        ref += stats.multivariate_normal(np.zeros(x.size), cov).logpdf(x)
+    assert ar1_loglik(r, groups, rho, sigma) == pytest.approx(ref, rel=1e-10)
+    # sigma unknown: the profile over sigma equals the dense density at its maximizer
+    fit = fit_noise(r, groups, sigma=None, correlated=False)
+    dense = sum(stats.multivariate_normal(np.zeros((groups == g).sum()), fit.sigma ** 2 * np.eye((groups == g).sum())
+                                          ).logpdf(r[groups == g]) for g in (3, 7, 1))
+    assert fit.loglik == pytest.approx(dense, rel=1e-10)
+
+
+def test_fit_noise_recovers_rho_and_finds_white_noise_white():
+    rng = np.random.default_rng(2)
+    groups = np.repeat(np.arange(20), 100)
+    corr = np.concatenate([ar1(100, 0.6, rng) for _ in range(20)]) * 0.5
+    fit = fit_noise(corr, groups, sigma=0.5)
+    assert abs(fit.rho - 0.6) < 0.04
+    white = rng.standard_normal(groups.size) * 0.5
+    assert fit_noise(white, groups, sigma=0.5).rho < 0.05
+    est = fit_noise(corr, groups)              # sigma estimated too
+    assert abs(est.sigma - 0.5) < 0.05 and abs(est.rho - 0.6) < 0.04
+
+
+def test_draw_noise_has_the_asked_marginal_and_lag_one_correlation():
+    rng = np.random.default_rng(3)
+    groups = np.repeat(np.arange(50), 200)
+    z = draw_noise(groups, 2.0, 0.7, rng)
+    assert np.std(z) == pytest.approx(2.0, rel=0.03)
+    u, _ = innovations(z, groups, 0.7)
+    assert np.std(u) == pytest.approx(2.0, rel=0.03)
+    lag1 = np.mean([np.corrcoef(z[groups == g][1:], z[groups == g][:-1])[0, 1] for g in range(50)])
+    assert lag1 == pytest.approx(0.7, abs=0.03)
+
+
+def test_runs_test_by_hand():
+    # + + - - + : 3 runs, n+ = 3, n- = 2: E = 1 + 2*3*2/5 = 3.4, Var = 2*6*(12 - 5)/(25*4) = 0.84
+    z, p = runs_test(np.array([1.0, 2.0, -1.0, -3.0, 0.5]), np.zeros(5))
+    assert z == pytest.approx((3 - 3.4) / math.sqrt(0.84))
+    assert p == pytest.approx(stats.norm.cdf(z))
+
+
+def test_one_sided_ljung_box_is_the_mixture_of_its_positive_terms():
+    rng = np.random.default_rng(9)
+    groups = np.repeat(np.arange(3), 40)
+    x = rng.standard_normal(groups.size)
+    q, p, used = ljung_box(x, groups, 4)
+    terms = []
+    for h in range(1, 5):
+        pairs = [(x[groups == g][:-h], x[groups == g][h:]) for g in range(3)]
+        n_h = sum(a.size for a, _ in pairs)
+        c = sum(float(a @ b) for a, b in pairs) / n_h / (float(x @ x) / x.size)
+        terms.append(n_h * c * c if c > 0 else 0.0)
+    assert used == 4 and q == pytest.approx(sum(terms))
+    ref = sum(math.comb(4, j) / 16 * (stats.chi2.sf(q, j) if j else float(q <= 0)) for j in range(5))
+    assert p == pytest.approx(ref)
+    alternating = np.tile([1.0, -1.0], 60)
+    assert ljung_box(alternating, groups, 1)[1] == 1.0       # negative lag-1 correlation is not structure
+
+
+def test_ljung_box_and_runs_are_calibrated_under_white_noise_and_see_correlation():
+    rng = np.random.default_rng(4)
+    groups = np.repeat(np.arange(5), 30)
+    p_lb, p_runs = [], []
+    for _ in range(400):
+        x = rng.standard_normal(groups.size)
+        p_lb.append(ljung_box(x, groups, 5)[1])
+        p_runs.append(runs_test(x, groups)[1])
+    # 400 draws: the 5 % rejection rate within its binomial 99.9 % band
+    lo, hi = stats.binom.ppf([0.0005, 0.9995], 400, 0.05) / 400
+    assert lo <= np.mean(np.array(p_lb) < 0.05) <= hi
+    assert lo <= np.mean(np.array(p_runs) < 0.05) <= hi
+    x = np.concatenate([ar1(30, 0.6, rng) for _ in range(5)])
+    assert ljung_box(x, groups, 5)[1] < 1e-3
+
+
+def test_variance_test_is_the_chi_square_of_the_residuals():
+    r = np.array([0.1, -0.2, 0.3, 0.05, -0.1])
+    ratio, p = variance_test(r, 0.1, k=1)
+    t = float(r @ r) / 0.01
+    assert ratio == pytest.approx(t / 4) and p == pytest.approx(stats.chi2.sf(t, 4))
+
+
+def test_robust_sigma_ignores_a_smooth_trend_and_outliers():
+    rng = np.random.default_rng(5)
+    groups = np.repeat(np.arange(6), 40)
+    s = np.tile(np.linspace(-1, 1, 40), 6)
+    r = 0.02 * rng.standard_normal(s.size) + 0.5 * s ** 2
+    r[[10, 100, 170]] += 0.4
+    assert robust_sigma(r, groups) == pytest.approx(0.02, rel=0.15)
+
+
+def test_find_outliers_flags_gross_errors_and_nothing_on_a_smooth_bow():
+    rng = np.random.default_rng(6)
+    groups = np.repeat(np.arange(4), 30)
+    s = np.tile(np.linspace(0, 1, 30), 4)
+    bow = 0.3 * np.sin(np.pi * s) - 0.2          # a model error 15 x the noise: structure, not outliers
+    r = bow + 0.02 * rng.standard_normal(s.size)
+    assert not find_outliers(r, groups, 0.02).any()
+    bad = [0, 31, 77, 119]                       # at ends and inside
+    r2 = r.copy()
+    r2[bad] += np.array([0.2, -0.25, 0.18, 0.3])
+    assert sorted(np.flatnonzero(find_outliers(r2, groups, 0.02))) == bad
+
+
+def test_whiteness_report_consistent_for_noise_and_not_for_structure():
+    rng = np.random.default_rng(7)
+    groups = np.repeat(np.arange(5), 30)
+    noise = 0.1 * rng.standard_normal(groups.size)
+    nf = fit_noise(noise, groups, sigma=0.1)
+    assert whiteness(noise, groups, k=2, noise=nf).consistent
+    s = np.tile(np.linspace(-1, 1, 30), 5)
+    structured = noise + 0.1 * (3 * s ** 2 - 1)
+    nf2 = fit_noise(structured, groups, sigma=0.1)
+    rep = whiteness(structured, groups, k=2, noise=nf2)
+    assert not rep.consistent and "variance" in rep.failed()
