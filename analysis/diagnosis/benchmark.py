@@ -22,11 +22,39 @@ Definitions (fixed before any run):
 from __future__ import annotations
 
 import math
+import tempfile
+import time
 from collections import Counter
+from pathlib import Path
 from typing import Any, Callable, Mapping, Sequence
 
 DETECTABLE = 16.0
 RMS_TARGET = 1.2
+
+
+def hidden_value(point: Mapping, calibrate: Callable[[str, float], float]) -> float:
+    """The hidden effect's parameter of a point: its ``value``, else ``calibrate(effect, strength)``."""
+    effect = point.get("effect")
+    if not effect:
+        return 0.0
+    if "value" in point:
+        return float(point["value"])
+    return float(calibrate(effect, float(point.get("strength", 0.0))))
+
+
+def diagnose_written(write: Callable[[Path], Any], experiment: Callable[[Path], Any] | None = None):
+    """Write a case into a temporary folder and diagnose it from there (``experiment(folder)``, default
+    the registry's); returns (diagnosis, seconds of one base fit of the same case)."""
+    from .engine import diagnose, load_experiment
+
+    with tempfile.TemporaryDirectory(prefix="skisnow_bench_") as tmp:
+        folder = Path(tmp) / "case"
+        write(folder)
+        exp = experiment(folder) if experiment is not None else load_experiment(folder)
+        d = diagnose(exp)
+        t0 = time.perf_counter()
+        exp.fit([])
+        return d, time.perf_counter() - t0
 
 
 def score_case(d, *, truth_effect: str | None, in_library: bool, parameter: str | None, value: float,

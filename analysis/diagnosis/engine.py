@@ -31,6 +31,7 @@ from .whiteness import find_outliers, robust_sigma
 
 OUTLIER_THRESHOLD = 5.0   # noise standard deviations off a local fit through the neighbours
 OUTLIER_PASSES = 3        # the ladder is run again (at most this often in all) when new outliers show
+OUTLIER_SHARE = 0.05      # at most this share of the components is left out as outliers
 
 
 def load_experiment(case) -> Experiment:
@@ -50,9 +51,12 @@ def resolve_effects(kind: str, effects: Sequence[str | Effect]) -> list[Effect]:
 
 
 def _outliers(experiment, residuals, groups, flagged) -> np.ndarray:
-    """Isolated gross errors judged from the neighbours (no model needed)."""
+    """Isolated gross errors judged from the neighbours (no model needed).  More than
+    OUTLIER_SHARE of the points off their neighbours is structure, not outliers: then none
+    are added."""
     sigma = experiment.sigma or robust_sigma(residuals, groups, ~flagged)
-    return find_outliers(residuals, groups, sigma, threshold=OUTLIER_THRESHOLD, known=flagged)
+    out = find_outliers(residuals, groups, sigma, threshold=OUTLIER_THRESHOLD, known=flagged)
+    return out if out.sum() <= max(2, OUTLIER_SHARE * out.size) else flagged
 
 
 def _model_outliers(experiment, model: ModelFit, flagged) -> np.ndarray:
@@ -73,7 +77,7 @@ def _model_outliers(experiment, model: ModelFit, flagged) -> np.ndarray:
     h[used] = np.sum(q * q, axis=1)
     z = np.abs(r) / (sigma * np.sqrt(np.clip(1.0 - h, 1e-6, None)))
     out = flagged | (z > OUTLIER_THRESHOLD)
-    return out if out.sum() <= max(2, 0.05 * r.size) else flagged
+    return out if out.sum() <= max(2, OUTLIER_SHARE * r.size) else flagged
 
 
 def _ladder(experiment, added_by_user, pool, flagged, *, auto, max_effects, rank_options, options, say,
@@ -125,7 +129,7 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     ``auto``: add decisive effects one after the other (at most ``max_effects``);
     False ranks once and adds nothing.  ``p_value``: "mixture" (chi-bar-squared) or
     "bootstrap" (parametric, ``bootstrap`` draws).  ``profiles``: profile likelihoods
-    for the "best" effect of each ranking, "all" or "none".  ``correlated_noise``:
+    for the "best" effect of each ranking when it is significant, "all" or "none".  ``correlated_noise``:
     allow AR(1) noise within each series.  ``outliers``: leave isolated gross errors out.
     """
     if p_value not in ("mixture", "bootstrap"):

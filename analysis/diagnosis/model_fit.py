@@ -185,6 +185,8 @@ def noise_aware_estimates(fit: FitResult, groups: np.ndarray, mask: np.ndarray, 
     names = fit.names
     if not names:
         return {}
+    if fit.jacobian is None:          # an experiment with its own solver: its own intervals
+        return dict(fit.parameters)
     J = np.asarray(fit.jacobian, dtype=float)
     rows = np.flatnonzero(mask)
     Jm = J[rows]

@@ -85,8 +85,8 @@ def residual_figure(diagnosis):
             if j == 0:
                 ax.set_ylabel(f"{m.label}\nresidual [{unit}]", fontsize=8)
             ax.tick_params(labelsize=7)
-    fig.suptitle(f"residuals ({exp.measured}); grey band: +-2 sigma of the noise; black: means in bins "
-                 "(+-2 standard errors) or, for a feature constant along a series, +- the series' rms", fontsize=8)
+    fig.suptitle(f"residuals: {exp.measured}\ngrey: +-2 sigma of the noise; black: bin means +-2 standard "
+                 "errors (+- each series' rms for a feature constant along a series)", fontsize=8)
     return fig
 
 

@@ -325,7 +325,9 @@ def rank_effects(experiment, current: ModelFit, current_effects: Sequence[Effect
         for row in rows:
             row.notes.append(f"{type(experiment).__name__} cannot simulate data: {row.p_method} p-value")
 
-    targets = {"best": rows[:1], "all": rows, "none": []}.get(profiles, rows[:1])
+    # profiles decide "found or confounded": needed for a significant best effect (or all, if asked)
+    best = [r for r in rows[:1] if ranking.significant(r)]
+    targets = {"best": best, "all": rows, "none": []}.get(profiles, best)
     for row in targets:
         for name in row.effect.parameter_names:
             if name not in row.model.estimates or not _needs_profile(row, name):

@@ -2,11 +2,9 @@
 diagnose it from its folder, score it (:mod:`analysis.diagnosis.benchmark`)."""
 from __future__ import annotations
 
-import tempfile
 import time
-from pathlib import Path
 
-from ..diagnosis.benchmark import DETECTABLE, score_case
+from ..diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, score_case
 from .synthetic import DESIGNS, LIBRARY, PARAMETER_OF, base_misfit, noise_free, value_for_strength, write_turn_case
 
 SIGMA = 0.02   # m, the survey noise of every benchmark case
@@ -27,38 +25,27 @@ def distinguishable(effect: str, value: float, design, seed: int, sigma: float) 
 
 
 def run_turn_case(point: dict) -> dict:
-    """One benchmark case: ``effect`` (or None), ``strength`` (x noise), ``noise``, ``design``, ``seed``,
-    ``known_sigma`` and ``sign`` (+1/-1: which way a radius scale goes)."""
+    """One benchmark case: ``effect`` (or None), ``strength`` (x noise) or ``value``, ``noise``,
+    ``design``, ``seed``, ``known_sigma`` and ``sign`` (-1: a radius scale below 1)."""
     effect = point.get("effect") or None
     design = DESIGNS[point.get("design", "sweep")]
     seed = int(point.get("seed", 0))
-    strength = float(point.get("strength", 0.0))
     t0 = time.perf_counter()
-    value = 0.0
-    if effect:
-        value = value_for_strength(effect, strength, design=design, sigma=SIGMA, seed=seed)
-        if effect == "effective_radius" and point.get("sign", 1) < 0:
-            value = 2.0 - value
+    value = hidden_value(point, lambda e, s: value_for_strength(e, s, design=design, sigma=SIGMA, seed=seed))
+    if effect == "effective_radius" and "value" not in point and point.get("sign", 1) < 0:
+        value = 2.0 - value
     rms, n = base_misfit(effect, value, design, seed) if effect else (0.0, design.points * len(design.edges_deg))
-    real_strength = rms / SIGMA
     sep = distinguishable(effect, value, design, seed, SIGMA) if effect in LIBRARY else True
     setup = time.perf_counter() - t0
-    from ..diagnosis import diagnose
-
-    with tempfile.TemporaryDirectory(prefix="skisnow_bench_") as tmp:
-        folder = Path(tmp) / "case"
-        write_turn_case(folder, effect, value, design=design, sigma=SIGMA, noise=point.get("noise", "white"),
-                        known_sigma=bool(point.get("known_sigma", True)), seed=seed)
-        d = diagnose(folder)
-        t_base = time.perf_counter()
-        d.experiment.fit([])
-        t_base = time.perf_counter() - t_base
+    d, t_base = diagnose_written(lambda folder: write_turn_case(
+        folder, effect, value, design=design, sigma=SIGMA, noise=point.get("noise", "white"),
+        known_sigma=bool(point.get("known_sigma", True)), seed=seed))
     return score_case(d, truth_effect=effect, in_library=effect in LIBRARY or effect is None,
-                      parameter=PARAMETER_OF.get(effect), value=value, sigma=SIGMA, strength=real_strength,
+                      parameter=PARAMETER_OF.get(effect), value=value, sigma=SIGMA, strength=rms / SIGMA,
                       n=n, distinguishable=sep,
                       extra={"kind": "turn_track", "noise": point.get("noise", "white"), "design": design.name,
                              "seed": seed, "setup_seconds": setup, "base_fit_seconds": t_base,
-                             "requested_strength": strength})
+                             "requested_strength": point.get("strength")})
 
 
 def turn_points(full: bool = True) -> list[dict]:

@@ -406,7 +406,8 @@ class SkiLoadExperiment(Experiment):
         ncol = min(4, len(loads))
         nrow = int(math.ceil(len(loads) / ncol))
         axes = np.atleast_1d(fig.subplots(nrow, ncol, sharex=True, sharey=True)).ravel()
-        dense = np.linspace(self.ski.x_tail, self.ski.x_shovel, 121)
+        xs = np.concatenate([self.measured_at[l][0] for l in loads])
+        dense = np.linspace(max(self.ski.x_tail, xs.min() - 0.05), min(self.ski.x_shovel, xs.max() + 0.05), 121)
         curves = []
         for fit in fits:
             try:

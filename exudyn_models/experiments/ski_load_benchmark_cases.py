@@ -2,18 +2,16 @@
 diagnosed from its folder with the coarser fitted ski, scored (:mod:`analysis.diagnosis.benchmark`)."""
 from __future__ import annotations
 
-import tempfile
 import time
-from pathlib import Path
 
-from analysis.diagnosis import diagnose
-from analysis.diagnosis.benchmark import DETECTABLE, score_case
+from analysis.cases import load_case
+from analysis.diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, score_case
 
 from .ski_load import EFFECTS, SkiLoadExperiment
 from .ski_load_synthetic import (DESIGNS, LIBRARY, PARAMETER_OF, base_misfit, true_penetration,
                                  value_for_strength, write_ski_load_case)
 
-SIGMA = 1e-4   # m: 0.1 mm penetration noise
+SIGMA = 1e-4   # m: 0.1 mm penetration noise (the fitted 24-element ski is within 0.02 mm of the 64-element one)
 
 
 def distinguishable(effect: str, value: float, design, elements: int, sigma: float) -> bool:
@@ -30,50 +28,50 @@ def distinguishable(effect: str, value: float, design, elements: int, sigma: flo
 
 
 def run_ski_load_case(point: dict) -> dict:
-    """One case: ``effect``, ``strength`` (x noise), ``noise``, ``design``, ``seed``, ``elements``
-    (of the fitted ski; the data come from 64)."""
+    """One case: ``effect``, ``strength`` (x noise) or ``value``, ``noise``, ``design``, ``seed``,
+    ``elements`` (of the fitted ski; the data come from 64), ``sigma`` [m] (default SIGMA) and
+    ``sign`` (-1: a stiffness scale below 1)."""
     effect = point.get("effect") or None
+    sigma = float(point.get("sigma", SIGMA))
     design = DESIGNS[point.get("design", "cycle_edged")]
     seed = int(point.get("seed", 0))
     elements = int(point.get("elements", 24))
-    strength = float(point.get("strength", 0.0))
     t0 = time.perf_counter()
-    value = 0.0
-    if effect:
-        value = value_for_strength(effect, strength, design=design, sigma=SIGMA, elements=elements)
-        if effect == "stiffness_scale" and point.get("sign", 1) < 0:
-            value = max(1.0 / value, 0.5)
+    value = hidden_value(point, lambda e, s: value_for_strength(e, s, design=design, sigma=sigma,
+                                                               elements=elements))
+    if effect == "stiffness_scale" and "value" not in point and point.get("sign", 1) < 0:
+        value = max(1.0 / value, 0.5)
     n = design.stations * len(design.loads)
     floor = base_misfit(None, 0.0, design, elements=elements)
     rms = base_misfit(effect, value, design, elements=elements) if effect else floor
-    real_strength = max(rms * rms - floor * floor, 0.0) ** 0.5 / SIGMA
-    sep = distinguishable(effect, value, design, elements, SIGMA) if effect in LIBRARY else True
+    real_strength = max(rms * rms - floor * floor, 0.0) ** 0.5 / sigma
+    sep = distinguishable(effect, value, design, elements, sigma) if effect in LIBRARY else True
     setup = time.perf_counter() - t0
-    with tempfile.TemporaryDirectory(prefix="skisnow_bench_") as tmp:
-        folder = Path(tmp) / "case"
-        write_ski_load_case(folder, effect, value, design=design, sigma=SIGMA, noise=point.get("noise", "white"),
-                            seed=seed)
-        from analysis.cases import load_case
-        exp = SkiLoadExperiment.from_case(load_case(folder), elements=elements)
-        d = diagnose(exp)
-        t_base = time.perf_counter()
-        exp.fit([])
-        t_base = time.perf_counter() - t_base
+    made = {}
+
+    def experiment(folder):
+        made["exp"] = SkiLoadExperiment.from_case(load_case(folder), elements=elements)
+        return made["exp"]
+
+    d, t_base = diagnose_written(lambda folder: write_ski_load_case(
+        folder, effect, value, design=design, sigma=sigma, noise=point.get("noise", "white"), seed=seed), experiment)
     return score_case(d, truth_effect=effect, in_library=effect in LIBRARY or effect is None,
-                      parameter=PARAMETER_OF.get(effect), value=value, sigma=SIGMA, strength=real_strength,
+                      parameter=PARAMETER_OF.get(effect), value=value, sigma=sigma, strength=real_strength,
                       n=n, distinguishable=sep,
                       extra={"kind": "ski_load", "noise": point.get("noise", "white"), "design": design.name,
                              "seed": seed, "elements": elements, "setup_seconds": setup,
-                             "base_fit_seconds": t_base, "requested_strength": strength,
-                             "mesh_floor_sigma": floor / SIGMA, "failed_solves": exp.failed_solves})
+                             "base_fit_seconds": t_base, "requested_strength": point.get("strength"),
+                             "mesh_floor_sigma": floor / sigma, "failed_solves": made["exp"].failed_solves})
 
 
 def ski_load_points(full: bool = True, elements: int = 24) -> list[dict]:
-    """The benchmark's ski_load points (``full=False``: two cases for the tests, 12 elements)."""
+    """The benchmark's ski_load points (``full=False``: two cases for the tests: 12 elements, whose
+    0.1 mm discretization error asks for 0.5 mm noise)."""
     if not full:
-        return [{"effect": "hypoplastic_snow", "strength": 10.0, "noise": "white", "design": "short_cycle",
-                 "seed": 7, "elements": 12},
-                {"effect": None, "noise": "white", "design": "short_cycle", "seed": 8, "elements": 12}]
+        return [{"effect": "hypoplastic_snow", "value": 3.0, "noise": "white", "design": "short_cycle",
+                 "seed": 7, "elements": 12, "sigma": 5e-4},
+                {"effect": None, "noise": "white", "design": "short_cycle", "seed": 8, "elements": 12,
+                 "sigma": 5e-4}]
     pts, seed = [], 500
     for effect, design in (("hypoplastic_snow", "cycle_edged"), ("nonlinear_snow", "cycle_edged"),
                            ("stiffness_scale", "cycle_flat")):
