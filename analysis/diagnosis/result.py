@@ -167,7 +167,10 @@ class Diagnosis:
                     f"noise {self.noise_rms:.4g} {unit})")
         if self.verdict == "confounded":
             row = self.ranking.rows[0]
-            return f"confounded: {row.id} helps but is not pinned down: " + "; ".join(row.confounded)
+            pairs = [p.suggestion for p in self.ranking.pairs if row.id in p.effects]
+            hint = pairs[0] if pairs else row.effect.distinguish
+            return (f"confounded: {row.id} helps but is not pinned down: " + "; ".join(row.confounded)
+                    + (f". To separate: {hint}" if hint else ""))
         if self.verdict == "unexplained":
             extra = f" after adding {', '.join(self.final.effects)}" if self.final.effects else ""
             failed = ", ".join(self.final.whiteness.failed()) or "tests"
@@ -199,8 +202,11 @@ class Diagnosis:
         lines.append("error ladder:")
         lines.append(self.ladder.table())
         for key, rows in self.checks.items():
-            for row in rows:
-                lines.append(f"check ({key}): " + ", ".join(f"{k} = {_fmt(v)}" for k, v in row.items()))
+            if rows:
+                from .tables import _grid
+                header = list(rows[0])
+                lines.append(f"checks of the {key} model (measured, not fitted):")
+                lines.append("  " + _grid(header, [[_fmt(r.get(h)) for h in header] for r in rows]).replace("\n", "\n  "))
         lines.append("")
         lines.append(f"verdict: {self.verdict_text()}")
         return "\n".join(lines)
@@ -212,10 +218,14 @@ class Diagnosis:
         import html as h
 
         sigma = self.noise_rms
+        from .plots import ladder_figure
+        from .report_html import _img
+
         parts = [f"<h3>{h.escape(self.experiment.describe())}</h3>",
                  f"<p><b>verdict:</b> {h.escape(self.verdict_text())}</p>",
                  f"<p>ranking against {h.escape(self.ranking.current.label)}</p>",
-                 ranking_html(self.ranking, sigma), "<p>error ladder</p>", ladder_html(self.rungs, sigma)]
+                 ranking_html(self.ranking, sigma), "<p>error ladder</p>", ladder_html(self.rungs, sigma),
+                 _img(ladder_figure(self), "error ladder")]
         return "\n".join(parts)
 
 
