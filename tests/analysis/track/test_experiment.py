@@ -121,3 +121,23 @@ def test_penetration_needs_the_sidecut_depth():
     assert exp.applicable(EFFECTS["sideslip"]) is None
     assert exp.features({p.name: p.start for p in exp.parameters([])}, [])["edge_angle"][0] == pytest.approx(15.0)
     assert math.isclose(exp.info[1].howe_radius, 15.8 * math.cos(math.radians(15.0)))
+
+
+def test_linearized_leave_one_run_out_matches_exact_refits():
+    """Leave one run out: e from the other runs, the left-out run's pose refitted on its own points."""
+    from analysis.diagnosis.model_fit import evaluate_model
+
+    runs, tracks, _ = turn_tracks("penetration", 0.003, design=DESIGNS["sweep"], sigma=0.02, seed=12)
+    d = DESIGNS["sweep"]
+    exp = TurnTrackExperiment(runs, tracks, sidecut_radius=d.sidecut_radius, sidecut_depth=d.sidecut_depth, sigma=0.02)
+    model = evaluate_model(exp, [PENETRATION], starts=[{"e": 0.003}])
+    press = 0.0
+    for r in exp.run_ids:
+        rows = exp.groups == r
+        without = exp.fit([PENETRATION], start=model.values, weights=(~rows).astype(float))
+        e = without.extra["values"]["e"]
+        others = {k: v for k, v in model.values.items() if not k.endswith(f"_{r}") and k != "e"}
+        own = exp.fit([PENETRATION], start=model.values, fixed={"e": e, **others})
+        press += float(np.sum(own.residuals[rows] ** 2))
+    exact = math.sqrt(press / exp.groups.size)
+    assert model.loo_rms == pytest.approx(exact, rel=1e-4)     # seen: 4e-7
