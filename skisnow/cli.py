@@ -25,6 +25,8 @@ COMMAND_MODULES = [
     "motion",
     "friction",
     "dlt",
+    "diagnose",
+    "demo",
 ]
 
 USER_ERRORS = (ValueError, FileNotFoundError, FileExistsError, KeyError)
