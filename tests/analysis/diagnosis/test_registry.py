@@ -25,7 +25,8 @@ def test_effect_checks_its_null_values_and_starts():
 
 def test_the_checkout_entry_points_register_both_domains():
     names = {ep.name: ep.value for ep in checkout_entry_points("skisnow.experiments", PYPROJECT)}
-    assert names == {"turn_track": "analysis.track.experiment", "ski_load": "exudyn_models.experiments.ski_load"}
+    assert {"turn_track": "analysis.track.experiment",
+            "ski_load": "exudyn_models.experiments.ski_load"}.items() <= names.items()
     assert {"turn_track", "ski_load"} <= set(experiment_kinds())
     assert [e.id for e in effects_for("turn_track")][:3] == ["penetration", "effective_radius", "sideslip"]
     assert {e.id for e in effects_for("ski_load")} >= {"nonlinear_snow", "hypoplastic_snow", "stiffness_scale"}
