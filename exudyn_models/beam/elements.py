@@ -43,14 +43,17 @@ class Beam3D:
         return [mbs.AddNode(NodePointSlope23(referenceCoordinates=Beam3D.reference(x))) for x in mesh.nodes]
 
     @staticmethod
-    def add_elements(mbs, nodes, mesh: Mesh, sections: SectionData, cross_section_penalty: float = 1.0):
+    def add_elements(mbs, nodes, mesh: Mesh, sections: SectionData, cross_section_penalty: float = 1.0,
+                     rotary_inertia: bool = True):
+        """``rotary_inertia=False`` leaves the cross-section inertia out of the element (the
+        time simulation gives the slopes their full mass itself, see ``slope_mass``)."""
         objects = []
         for e in range(mesh.n_elements):
             sec = exu.BeamSection()
             sec.stiffnessMatrix = np.diag([sections.EA[e], sections.GA[e], sections.GA[e], sections.GJ[e],
                                            sections.EI[e], sections.EI_lateral[e]])
             sec.massPerLength = sections.mass_per_length[e]
-            sec.inertia = np.diag(sections.rotary_inertia[e])
+            sec.inertia = np.diag(sections.rotary_inertia[e]) if rotary_inertia else np.zeros((3, 3))
             objects.append(mbs.AddObject(ObjectANCFBeam(
                 nodeNumbers=[nodes[e], nodes[e + 1]], length=float(mesh.lengths[e]), sectionData=sec,
                 crossSectionPenaltyFactor=[cross_section_penalty] * 3)))

@@ -18,9 +18,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..constants import G
 from .mesh import BOOT_HALF_LENGTH
-
-G = 9.806  # m/s^2, the seed's value (Sec. 5.2)
 
 
 @dataclass(frozen=True)

@@ -40,3 +40,18 @@ class PointMaps:
         Q = np.zeros(n_coordinates)
         np.add.at(Q, self.idx, np.einsum("gij,gi->gj", self.B, loads))
         return Q
+
+    def generalized_loads(self, loads: np.ndarray, n_coordinates: int) -> np.ndarray:
+        """sum_g W_g B_g[:k]^T loads_g for per-length loads (n, k) on the first k of u (k = 3 or 6)."""
+        k = loads.shape[1]
+        contrib = np.einsum("gij,gi->gj", self.B[:, 0:k, :], loads * self.weight[:, None])
+        return np.bincount(self.idx.ravel(), weights=contrib.ravel(), minlength=n_coordinates)
+
+    def triplets(self, A: np.ndarray, columns: int = 9) -> np.ndarray:
+        """sum_g W_g B_g[:k]^T A_g B_g[:columns] as sparse triplets (row, col, value); A is (n, k, columns)."""
+        k = A.shape[1]
+        K = np.einsum("gai,gab,gbj->gij", self.B[:, 0:k, :], A * self.weight[:, None, None], self.B[:, 0:columns, :])
+        m = self.idx.shape[1]
+        rows = np.repeat(self.idx[:, :, None], m, axis=2).ravel()
+        cols = np.repeat(self.idx[:, None, :], m, axis=1).ravel()
+        return np.column_stack([rows, cols, K.ravel()]).astype(float)

@@ -19,6 +19,7 @@ the midpoint rule on n equal strips.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -54,11 +55,20 @@ def contact_segment(e0: np.ndarray, t: np.ndarray, w: np.ndarray, two_sided: boo
     return ya, yb
 
 
+@lru_cache(maxsize=16)
+def gauss_legendre(n_points: int) -> tuple[np.ndarray, np.ndarray]:
+    """Gauss-Legendre nodes and weights on [-1, 1] (cached; read-only arrays)."""
+    xi, wq = np.polynomial.legendre.leggauss(n_points)
+    xi.setflags(write=False)
+    wq.setflags(write=False)
+    return xi, wq
+
+
 def contact_segment_integral(law: SnowLaw, e0, t, w, n_points: int = 3) -> WidthIntegral:
     """F, M and derivatives for a memoryless law, Gauss-Legendre on the contact segment."""
     e0, t, w = (np.asarray(a, dtype=float) for a in (e0, t, w))
     ya, yb = contact_segment(e0, t, w, law.two_sided)
-    xi, wq = np.polynomial.legendre.leggauss(n_points)
+    xi, wq = gauss_legendre(n_points)
     half = 0.5 * (yb - ya)
     y = 0.5 * (yb + ya)[..., None] + half[..., None] * xi            # (..., n)
     p, dp = law.pressure(e0[..., None] - t[..., None] * y)

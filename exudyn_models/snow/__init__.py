@@ -5,6 +5,7 @@ across the ski.  ``snow_law(name, **constants)`` builds one by name.
 """
 from .base import SnowLaw
 from .elastic import ElasticSnow
+from .groove import SnowGroove
 from .hypoplastic import HypoplasticSnow, SnowMemory
 from .nonlinear import NonlinearSnow
 from .shear import ShearLimit
@@ -24,5 +25,5 @@ def snow_law(name: str, **constants) -> SnowLaw:
         raise ValueError(f"snow law '{name}': {exc}") from None
 
 
-__all__ = ["LAWS", "ElasticSnow", "HypoplasticSnow", "NonlinearSnow", "ShearLimit", "SnowLaw",
+__all__ = ["LAWS", "ElasticSnow", "HypoplasticSnow", "NonlinearSnow", "ShearLimit", "SnowGroove", "SnowLaw",
            "SnowMemory", "snow_law"]

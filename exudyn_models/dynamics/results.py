@@ -1,0 +1,157 @@
+"""The record of a time simulation: states, tracks, the snow's read-offs and its work.
+
+Recorded by :func:`~exudyn_models.dynamics.simulate`:
+
+* ``time`` of every state, ``q``/``q_t`` the ODE2 coordinates and velocities
+  (displacements from the reference, Exudyn's vector), ``tracks`` the points
+  each system follows (binding points, centre of mass) in snow coordinates;
+* ``observations``: the system's read-offs (penetration, pressure, contact
+  area, lateral slip, binding reactions ...), every few steps (``obs_time``);
+* with ``energy``, at every step the power the snow's pressure, its friction
+  and its side guidance take from the skis, and the power of the other loads
+  on the skis except gravity (binding loads, a moving frame's fictitious forces),
+  integrated to works by the trapezoidal rule.
+
+``turn_radius(track)`` gives the turn radius along a track (smoothing splines
+and Eq. 4.15/4.16 of ``analysis.track``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from analysis.track import smooth_track
+
+POWER_PARTS = ("snow_pressure", "friction", "side_guidance", "applied")
+
+
+@dataclass
+class TurnRadius:
+    """Turn radius along a track: arc length s [m], position, r(s) [m], curvature [1/m]."""
+
+    s: np.ndarray
+    x: np.ndarray
+    y: np.ndarray
+    time: np.ndarray
+    radius: np.ndarray
+    curvature: np.ndarray
+    interior: np.ndarray            # points far enough from the ends (natural-spline end effect)
+    lam: float
+
+
+@dataclass
+class DynamicsResult:
+    time: list = field(default_factory=list)
+    q: list = field(default_factory=list)
+    q_t: list = field(default_factory=list)
+    tracks: dict = field(default_factory=dict)
+    obs_time: list = field(default_factory=list)
+    observations: dict = field(default_factory=dict)
+    power_time: list = field(default_factory=list)
+    power: dict = field(default_factory=dict)
+    energy: bool = False
+    wall_time: float = float("nan")
+    calls: dict = field(default_factory=dict)
+    solver_stats: dict = field(default_factory=dict)
+    finished: bool = False
+
+    @classmethod
+    def start(cls, system, energy: bool = False) -> "DynamicsResult":
+        return cls(energy=bool(energy), power={k: [] for k in POWER_PARTS} if energy else {})
+
+    @property
+    def n_states(self) -> int:
+        return len(self.time)
+
+    def add(self, system, t: float, state: bool = True, observe: bool = True) -> None:
+        sd = system.mbs.systemData
+        if state:
+            self.time.append(float(t))
+            self.q.append(np.array(sd.GetODE2Coordinates()))
+            self.q_t.append(np.array(sd.GetODE2Coordinates_t()))
+            for name, (X, Y) in system.track_points(t).items():
+                self.tracks.setdefault(name, []).append((float(X), float(Y)))
+        if observe:
+            self.obs_time.append(float(t))
+            for name, value in system.observe(t).items():
+                self.observations.setdefault(name, []).append(value)
+        if self.energy:
+            loads, _, _ = system.snow_loads(t)
+            _, q_t = system.ski_coordinates()
+            f = system.foundation
+            self.power_time.append(float(t))
+            for name in POWER_PARTS[:3]:
+                part = loads.parts().get(name)
+                if part is None:
+                    self.power[name].append(0.0)
+                    continue
+                force, moment = part
+                loads6 = np.zeros((force.shape[0], 6))
+                loads6[:, 0:3] = force
+                if moment is not None:
+                    loads6[:, 3:6] = moment
+                self.power[name].append(float(f.generalized(loads6, system.n_coordinates) @ q_t))
+            q_abs, _ = system.ski_coordinates()
+            applied = system.external_force(q_abs, q_t, t)
+            if system.gravity_on:
+                applied = applied - system.G @ system.frame.gravity(t)
+            self.power["applied"].append(float(applied @ q_t))
+
+    def finish(self) -> "DynamicsResult":
+        self.time = np.array(self.time)
+        self.q, self.q_t = np.array(self.q), np.array(self.q_t)
+        self.tracks = {k: np.array(v) for k, v in self.tracks.items()}
+        self.obs_time = np.array(self.obs_time)
+        self.observations = {k: np.array(v) for k, v in self.observations.items()}
+        self.power_time = np.array(self.power_time)
+        self.power = {k: np.array(v) for k, v in self.power.items()}
+        self.finished = True
+        return self
+
+    # -- derived -----------------------------------------------------------------------------
+    def __getitem__(self, name: str) -> np.ndarray:
+        return self.observations[name]
+
+    def work(self) -> dict[str, np.ndarray]:
+        """Work [J] done on the snow by the skis (pressure, friction, side guidance: minus the
+        integral of the snow's power on the skis) and by the applied loads on the skis, at
+        ``power_time``, trapezoidal rule."""
+        if not self.energy:
+            raise ValueError("this simulation was run without energy=True: no work was recorded")
+        t = self.power_time
+        out = {}
+        for name, p in self.power.items():
+            w = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(t) * (p[1:] + p[:-1]))])
+            out[name] = -w if name != "applied" else w
+        return out
+
+    def track(self, name: str) -> np.ndarray:
+        if name not in self.tracks:
+            raise KeyError(f"no track '{name}'; tracks: {', '.join(self.tracks)}")
+        return self.tracks[name]
+
+    def speed(self, name: str) -> np.ndarray:
+        """Speed [m/s] along a track (central differences of the recorded positions)."""
+        xy = self.track(name)
+        return np.hypot(np.gradient(xy[:, 0], self.time), np.gradient(xy[:, 1], self.time))
+
+    def turn_radius(self, name: str, spacing: float = 0.05, lam: float | None = None,
+                    t_min: float | None = None) -> TurnRadius:
+        """r(s) along the track ``name`` (Eq. 4.15/4.16 on smoothing splines, ``analysis.track``),
+        from points resampled every ``spacing`` m of arc length (after ``t_min``)."""
+        xy, t = self.track(name), self.time
+        if t_min is not None:
+            keep = t >= t_min
+            xy, t = xy[keep], t[keep]
+        steps = np.hypot(*np.diff(xy, axis=0).T)
+        s = np.concatenate([[0.0], np.cumsum(steps)])
+        if s[-1] < 6 * spacing:
+            raise ValueError(f"track '{name}' is only {s[-1]:.3f} m long: too short for a radius "
+                             f"at a point spacing of {spacing} m")
+        grid = np.arange(0.0, s[-1] + 1e-12, spacing)
+        gx, gy, gt = np.interp(grid, s, xy[:, 0]), np.interp(grid, s, xy[:, 1]), np.interp(grid, s, t)
+        smooth = smooth_track(gx, gy, lam=lam)
+        kappa = smooth.curvature()
+        return TurnRadius(smooth.s, gx, gy, gt, 1.0 / np.maximum(np.abs(kappa), 1e-300), kappa,
+                          smooth.interior_mask(), smooth.lam)
