@@ -4,8 +4,8 @@ Each FMU's entry script gets a file name unique to the FMU and FMI version
 (``skisnow_mass_spring.py``, ``skisnow_mass_spring_fmi3.py``, ...): pythonfmu
 imports the script as a top-level module, and two FMUs whose scripts share a
 file name cannot be loaded in one process (the second would get the first's
-module).  The ski and sledge FMUs of ``exudyn_models`` are added here once the
-dynamic ski exists (see docs/fmu.md, "Adding the ski FMU").
+module).  The ski and sledge FMUs wrap ``exudyn_models.dynamics`` and bundle
+``exudyn_models`` and ``analysis`` too.
 """
 from __future__ import annotations
 
@@ -40,6 +40,10 @@ CATALOG: dict[str, FmuSpec] = {spec.name: spec for spec in (
     FmuSpec("mass_spring", "fmu_wrappers.mass_spring:MassSpringComponent", "SkisnowMassSpring",
             runtime=("numpy", "exudyn")),
     FmuSpec("skier", "fmu_wrappers.skier:SkierComponent", "SkisnowSkier"),
+    FmuSpec("ski", "fmu_wrappers.ski:SkiComponent", "SkisnowSki",
+            packages=("fmu_wrappers", "exudyn_models", "analysis"), runtime=("numpy", "scipy", "exudyn")),
+    FmuSpec("sledge", "fmu_wrappers.sledge:SledgeComponent", "SkisnowSledge",
+            packages=("fmu_wrappers", "exudyn_models", "analysis"), runtime=("numpy", "scipy", "exudyn")),
 )}
 
 

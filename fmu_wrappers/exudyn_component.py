@@ -46,6 +46,10 @@ class ExudynComponent(Component):
     """
 
     max_internal_step: float = 1e-3
+    #: keep the accelerations across communication points instead of recomputing them from the
+    #: equations of motion (needed where the mass matrix is singular: ANCF beams' massless
+    #: cross-section modes, see exudyn_models.dynamics.flexible_ski)
+    keep_accelerations: bool = False
 
     def __init__(self):
         super().__init__()
@@ -81,7 +85,8 @@ class ExudynComponent(Component):
         self.system = self._build_system()
         self._apply_inputs()
         try:
-            self.stepper = ExudynStepper(self.system.mbs, self.system.settings, h, start_time=self.time)
+            self.stepper = ExudynStepper(self.system.mbs, self.system.settings, h, start_time=self.time,
+                                         keep_accelerations=self.keep_accelerations)
         except StepFailed as exc:
             raise ComponentError(f"{self.model_name}: {exc}") from None
 

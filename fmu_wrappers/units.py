@@ -24,6 +24,9 @@ UNITS: dict[str, tuple[dict[str, int], dict[str, float]]] = {
     "N.s/m": ({"kg": 1, "s": -1}, {}),
     "Pa": ({"kg": 1, "m": -1, "s": -2}, {}),
     "J": ({"kg": 1, "m": 2, "s": -2}, {}),
+    "m2": ({"m": 2}, {}),
+    "N/m3": ({"kg": 1, "m": -2, "s": -2}, {}),
+    "Pa/m": ({"kg": 1, "m": -2, "s": -2}, {}),
 }
 
 DIMENSIONLESS = "1"

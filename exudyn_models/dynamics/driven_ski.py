@@ -19,9 +19,9 @@ the turn by its own centripetal force.  The ski yaws freely about the binding
 * ``"motion"``: the binding's sink below the snow surface (with its rate
   within a step) is prescribed; the reactions are the outputs.
 
-The snow holds the ski where the binding's lateral reaction points away from
-the turn's centre; where the binding must pull the ski inward the snow cannot
-(Eq. 4.4: the ski would skid) -- see ``skidding``.
+Where the binding must push the ski toward the turn's centre (more than the
+ski's own centripetal force) the snow does not hold it (Eq. 4.4: the ski would
+slide out) -- see ``skidding``.
 
 With ``edge_control = "angle"`` the edge angle is prescribed at the binding
 (its slope ry), as in the static model, and the edging torque is a reaction.
@@ -208,14 +208,18 @@ class DrivenSki(SnowContactSystem):
                 "torque_yaw": float(torque @ n)}
 
     # -- start ---------------------------------------------------------------------------------------
-    def skidding(self, threshold: float = 1.0) -> bool:
-        """True when the snow does not hold the ski in its turn: the binding must pull the ski
-        toward the turn's centre by more than ``threshold`` [N] (Eq. 4.4), or the snow wall is
-        sheared off over more than half the contact length."""
-        pull = -self.binding_reactions()["force_lateral"]        # toward the loaded edge / the centre
-        obs = self.observe(float(self.mbs.systemData.GetTime())) if self.guidance is not None else {}
+    def skidding(self, observations: dict | None = None) -> bool:
+        """True when the snow does not hold the ski in its turn: the binding must push the ski
+        toward the turn's centre by more than the ski's own centripetal force plus 5 % of the
+        normal force (the snow would let it slide out, Eq. 4.4), or the snow wall is sheared
+        off (or left) over more than half the contact length."""
+        react = self.binding_reactions()
+        r = self.carving_radius()
+        centripetal = self.flex.mass * self.speed ** 2 / r if math.isfinite(r) else 0.0
+        pushes_in = react["force_lateral"] > centripetal + 0.05 * abs(react["force_normal"])
+        obs = observations if observations is not None else self.observe(float(self.mbs.systemData.GetTime()))
         sheared = obs.get(f"{self.flex.name}.skid_fraction", 0.0) > 0.5
-        return bool(pull > threshold or sheared)
+        return bool(pushes_in or sheared)
 
     def settle(self, normal_force: float = 0.0, edge_angle: float | None = None) -> None:
         """Static equilibrium under the normal force [N] (plus the ski's weight) at the edge angle,

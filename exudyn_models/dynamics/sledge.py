@@ -60,7 +60,7 @@ class Sledge(SnowContactSystem):
                  track_width: float = 0.40, com_height: float = 0.30,
                  frame_size: tuple[float, float, float] = (1.0, 0.5, 0.3), elements: int = 24, gauss: int = 4,
                  friction: CoulombFriction | None = None, guidance: SideGuidance | None = None,
-                 groove_cell: float = 0.01):
+                 groove_cell: float = 0.01, assemble: bool = True):
         for name, value in (("mass", mass), ("track_width", track_width), ("com_height", com_height)):
             if not (value > 0 and math.isfinite(value)):
                 raise ValueError(f"sledge {name} must be > 0, got {value!r}")
@@ -103,7 +103,15 @@ class Sledge(SnowContactSystem):
         self.holds = [mbs.AddObject(CoordinateConstraint(markerNumbers=[
             g_marker, mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=self.skis[i].binding_node, coordinate=k))]))
             for i, k in HOLD]
-        self.assemble()
+        self.body_index = None
+        self.released = False
+        if assemble:
+            self.assemble()
+
+    def assemble(self) -> None:
+        """Assemble (after adding any further items, e.g. loads on the frame) and check the joints."""
+        super().assemble()
+        mbs = self.mbs
         for s in self.skis:
             got = np.asarray(mbs.GetNodeOutput(s.binding_node, exu.OutputVariableType.RotationMatrix,
                                                configuration=exu.ConfigurationType.Reference)).reshape(3, 3)
@@ -111,7 +119,6 @@ class Sledge(SnowContactSystem):
                 raise RuntimeError("the binding node's rotation is not the placement's: the joints would "
                                    "start strained")
         self.body_index = mbs.GetNodeODE2Index(self.body_node)
-        self.released = False
 
     # -- start ----------------------------------------------------------------------------------
     def _hold(self, on: bool) -> None:

@@ -1,0 +1,250 @@
+"""The flexible ski FMU: an ANCF ski on snow carving along a track, driven at its binding.
+
+The model is :class:`exudyn_models.dynamics.DrivenSki` (see docs/dynamics.md):
+a flexible ski (ObjectANCFBeam) on one of the snow laws (elastic, nonlinear,
+hypoplastic with the groove remembered on the snow), with Coulomb friction and
+the snow wall's shear limit, in a frame that rides with the binding along the
+track at ``speed`` and turns at the radius the ski carves.  The binding is
+guided along the track; it is driven by
+
+* ``drive = "loads"``: ``binding_force_normal`` (into the snow), ``binding_force_lateral``
+  (across the base, toward the loaded edge) and, with ``edge_control = "torque"``,
+  ``edging_torque``; the ski answers with the binding's motion along its normal
+  (``binding_displacement``, ``binding_velocity``: the ski contract of ``turn.py``);
+* ``drive = "motion"``: ``binding_sink`` (below the snow surface) and its rate.
+
+With ``edge_control = "angle"`` the input ``edge_angle`` is prescribed at the
+binding.  Outputs: the loads the binding exerts on the ski (reactions and
+applied loads together, in the binding's frame), the edge angle, penetration,
+contact area, maximum pressure, a skidding flag, the turn radius the ski
+carves (least-squares circle through its loaded edge, Eq. 4.13/4.14; 1e4 m
+when it does not touch at 3 stations) and the track.
+
+The state for rollback holds Exudyn's coordinates and the history on the
+Python side: the snow's groove (laws with memory), the snow wall, the frame's
+pose (``_history_state``).
+"""
+from __future__ import annotations
+
+import math
+from pathlib import Path
+
+from .component import ComponentError, StepRejected, input_, output, parameter
+from .exudyn_component import ExudynComponent, ExudynSystem
+
+STRAIGHT = 1.0e4      # m: the turn radius reported for a ski that does not carve a circle
+SNOW_LAWS = ("elastic", "hypoplastic", "nonlinear")
+
+
+def snow_parameters():
+    """Parameters shared by the ski and sledge FMUs: the ski, the snow, the integrator."""
+    return (
+        parameter("preset", "A", description="ski preset (exudyn_models.ski.PRESETS: A, B of Tab. 5.1, "
+                  "4.1-V/B/A/H of Tab. 4.1); ignored when ski_file is given"),
+        parameter("ski_file", "", description="CSV ski table (columns of docs/ski.md); empty: use the preset"),
+        parameter("snow_law", "elastic", description="'elastic' (Eq. 5.6), 'hypoplastic' (abstract 6.7, "
+                  "the groove remembered on the snow) or 'nonlinear' (p = a + b e, abstract 6.5)"),
+        parameter("snow_k", 6.25e6, "N/m3", "snow hardness k of the elastic and hypoplastic laws"),
+        parameter("unloading_ratio", 10.0, description="hypoplastic law: unloading stiffness / loading stiffness"),
+        parameter("snow_a", 2.0e4, "Pa", "nonlinear law: threshold pressure a"),
+        parameter("snow_b", 6.25e6, "Pa/m", "nonlinear law: stiffness b"),
+        parameter("p_ult", 100e3, "Pa", "ultimate shear pressure of the snow wall (abstract 6.5); 0: no wall"),
+        parameter("friction", 0.05, description="coefficient of snow friction mu"),
+        parameter("elements", 16, description="ANCF beam elements of a ski"),
+        parameter("max_internal_step", 2e-3, "s", "largest internal time step of Exudyn's generalized-alpha"),
+        parameter("spectral_radius", 0.5, description="generalized-alpha spectral radius"),
+        parameter("max_communication_step", 0.0, "s", "longer communication steps are discarded; 0 = no limit"),
+    )
+
+
+def build_snow(values: dict, name: str):
+    """(ski table, snow law, friction, side guidance) from the shared parameters; ComponentError
+    naming the parameter when one is bad."""
+    from exudyn_models.foundation import CoulombFriction, SideGuidance
+    from exudyn_models.ski import Ski, preset
+    from exudyn_models.snow import snow_law
+
+    ski_file = str(values["ski_file"])
+    try:
+        if ski_file:
+            if not Path(ski_file).is_file():
+                raise ComponentError(f"{name}: parameter ski_file: no such file '{ski_file}'")
+            ski = Ski.from_csv(ski_file)
+        else:
+            ski = preset(str(values["preset"]))
+    except ComponentError:
+        raise
+    except ValueError as exc:
+        raise ComponentError(f"{name}: parameter {'ski_file' if ski_file else 'preset'}: {exc}") from None
+    law = str(values["snow_law"])
+    constants = {"elastic": {"k": values["snow_k"]},
+                 "hypoplastic": {"k": values["snow_k"], "unloading_ratio": values["unloading_ratio"]},
+                 "nonlinear": {"a": values["snow_a"], "b": values["snow_b"]}}
+    if law not in constants:
+        raise ComponentError(f"{name}: unknown snow_law '{law}'; laws: {', '.join(SNOW_LAWS)}")
+    try:
+        snow = snow_law(law, **constants[law])
+    except ValueError as exc:
+        raise ComponentError(f"{name}: snow law parameters: {exc}") from None
+    mu, p_ult = float(values["friction"]), float(values["p_ult"])
+    if mu < 0:
+        raise ComponentError(f"{name}: parameter friction must be >= 0, got {mu!r}")
+    if p_ult < 0:
+        raise ComponentError(f"{name}: parameter p_ult must be >= 0 Pa (0: no snow wall), got {p_ult!r}")
+    elements = int(values["elements"])
+    if not 4 <= elements <= 200:
+        raise ComponentError(f"{name}: parameter elements must lie in [4, 200], got {elements}")
+    rho = float(values["spectral_radius"])
+    if not 0.0 <= rho <= 1.0:
+        raise ComponentError(f"{name}: parameter spectral_radius must lie in [0, 1], got {rho!r}")
+    return (ski, snow, CoulombFriction(mu) if mu > 0 else None,
+            SideGuidance(p_ult) if p_ult > 0 else None)
+
+
+def solver_settings_for(values: dict):
+    from exudyn_models.dynamics import solver_settings
+    return solver_settings(float(values["max_internal_step"]), spectral_radius=float(values["spectral_radius"]))
+
+
+class SnowSystemComponent(ExudynComponent):
+    """An Exudyn component whose model is a SnowContactSystem in ``self.model``."""
+
+    keep_accelerations = True
+    model = None
+
+    def _history_state(self):
+        return self.model.history_state() if self.model is not None else {}
+
+    def _set_history_state(self, arrays):
+        try:
+            self.model.set_history_state(arrays)
+        except (KeyError, ValueError) as exc:
+            raise ComponentError(f"{self.model_name}: the saved state does not fit this model: {exc}") from None
+
+
+class SkiComponent(SnowSystemComponent):
+    """One flexible ski on snow, guided along a carved track and driven at its binding."""
+
+    model_name = "Ski"
+    description = ("Flexible ANCF ski (Exudyn ObjectANCFBeam) on snow (elastic, nonlinear or hypoplastic law, "
+                   "friction, snow wall with shear limit) carving along a track, driven at its binding by loads "
+                   "or motion; outputs binding reactions, penetration, pressure, skidding and the carved radius.")
+    default_step = 1e-3
+    default_stop_time = 0.5
+    variables = snow_parameters() + (
+        parameter("drive", "loads", description="'loads' (binding forces in, binding motion out) or 'motion' "
+                  "(binding sink in, reactions out)"),
+        parameter("edge_control", "angle", description="'angle' (input edge_angle prescribed at the binding) or "
+                  "'torque' (input edging_torque, the ski rolls freely)"),
+        parameter("speed", 10.0, "m/s", "speed along the track", tunable=True),
+        parameter("slope_angle", 0.0, "rad", "slope inclination alpha"),
+        parameter("initial_track_angle", 0.0, "rad", "track angle beta at the start (0: traverse)"),
+        parameter("initial_edge_angle", math.radians(20.0), "rad", "edge angle at the start (> 0: left edge, "
+                  "the turn goes to the left)"),
+        parameter("initial_normal_force", 800.0, "N", "normal binding force of the static start"),
+        input_("binding_force_normal", 800.0, "N", "normal force of the binding on the ski, into the snow "
+               "(drive 'loads')"),
+        input_("binding_force_lateral", 0.0, "N", "lateral force across the base toward the loaded edge "
+               "(drive 'loads')"),
+        input_("edging_torque", 0.0, "N.m", "torque rolling the ski onto its loaded edge (edge_control 'torque')"),
+        input_("edge_angle", math.radians(20.0), "rad", "edge angle at the binding (edge_control 'angle')"),
+        input_("binding_sink", 0.0, "m", "sink of the binding below the snow surface (drive 'motion')"),
+        input_("binding_sink_rate", 0.0, "m/s", "its rate (drive 'motion'; the sink ramps within a step)"),
+        output("binding_displacement", 0.0, "m", "binding motion along its normal into the snow (from the "
+               "undeformed ski on the snow surface)"),
+        output("binding_velocity", 0.0, "m/s", "its rate"),
+        output("binding_reaction_longitudinal", 0.0, "N", "force of the binding on the ski along the ski"),
+        output("binding_reaction_lateral", 0.0, "N", "force of the binding on the ski across the base toward "
+               "the loaded edge, i.e. into the turn (large and > 0: the snow does not hold the ski)"),
+        output("binding_reaction_normal", 0.0, "N", "force of the binding on the ski into the snow"),
+        output("binding_torque_edging", 0.0, "N.m", "torque of the binding rolling the ski onto its loaded edge"),
+        output("binding_torque_pitch", 0.0, "N.m", "torque about the lateral axis"),
+        output("binding_torque_yaw", 0.0, "N.m", "torque about the normal"),
+        output("ski_edge_angle", 0.0, "rad", "edge angle of the ski at the binding"),
+        output("penetration", 0.0, "m", "deepest penetration of the loaded edge (Eq. 5.7)"),
+        output("tail_penetration", 0.0, "m", "mean edge penetration over the rear quarter of the contact length"),
+        output("contact_area", 0.0, "m2", "area of the running surface in contact with the snow"),
+        output("max_pressure", 0.0, "Pa", "largest snow pressure on the running surface"),
+        output("skidding", False, description="the snow does not hold the ski in the turn (the binding must "
+               "push it inward, Eq. 4.4) or the snow wall is sheared off over half the contact length"),
+        output("lateral_slip", 0.0, "m/s", "speed of the loaded edge out of its groove"),
+        output("turn_radius", STRAIGHT, "m", "radius the ski carves: least-squares circle through its loaded edge "
+               "(Eq. 4.13/4.14); 1e4 m when straight"),
+        output("track_x", 0.0, "m", "binding position X on the slope (horizontal)"),
+        output("track_y", 0.0, "m", "binding position Y on the slope (down the fall line)"),
+        output("track_angle", 0.0, "rad", "track angle beta of the binding"),
+    )
+
+    # -- model ----------------------------------------------------------------------------------
+    def _build_system(self) -> ExudynSystem:
+        from exudyn_models.dynamics import DRIVES, EDGE_CONTROLS, DrivenSki, SettlingError
+
+        v = self.values
+        ski, snow, friction, guidance = build_snow(v, self.model_name)
+        if v["drive"] not in DRIVES:
+            raise ComponentError(f"{self.model_name}: unknown drive '{v['drive']}'; drives: {', '.join(DRIVES)}")
+        if v["edge_control"] not in EDGE_CONTROLS:
+            raise ComponentError(f"{self.model_name}: unknown edge_control '{v['edge_control']}'; "
+                                 f"choose {', '.join(EDGE_CONTROLS)}")
+        if not 0.0 < v["initial_edge_angle"] < math.pi / 2:
+            raise ComponentError(f"{self.model_name}: parameter initial_edge_angle must lie in (0, 90) deg, got "
+                                 f"{math.degrees(v['initial_edge_angle']):.4g} deg")
+        if not v["initial_normal_force"] >= 0:
+            raise ComponentError(f"{self.model_name}: parameter initial_normal_force must be >= 0 N, "
+                                 f"got {v['initial_normal_force']!r}")
+        if not (v["speed"] >= 0):
+            raise ComponentError(f"{self.model_name}: parameter speed must be >= 0 m/s, got {v['speed']!r}")
+        if not 0.0 <= v["slope_angle"] < math.pi / 2:
+            raise ComponentError(f"{self.model_name}: parameter slope_angle must lie in [0, 90) deg")
+        try:
+            model = DrivenSki(ski, snow, drive=v["drive"], edge_control=v["edge_control"], speed=v["speed"],
+                              slope=v["slope_angle"], track_angle=v["initial_track_angle"],
+                              edge_angle=v["initial_edge_angle"], elements=int(v["elements"]),
+                              friction=friction, guidance=guidance)
+            model.settle(v["initial_normal_force"])
+        except (ValueError, SettlingError) as exc:
+            raise ComponentError(f"{self.model_name}: {exc}") from None
+        self.model = model
+        return ExudynSystem(model.SC, model.mbs, solver_settings_for(v), {"model": model})
+
+    def _apply_inputs(self) -> None:
+        m, v = self.model, self.values
+        if v["speed"] < 0:
+            raise StepRejected(f"{self.model_name}: tunable parameter speed must be >= 0 m/s, got {v['speed']!r}")
+        m.set_speed(v["speed"])
+        try:
+            if m.drive == "loads":
+                m.set_loads(v["binding_force_normal"], v["binding_force_lateral"], v["edging_torque"])
+            else:
+                m.set_sink(self.time, v["binding_sink"], v["binding_sink_rate"])
+        except ValueError as exc:
+            raise StepRejected(f"{self.model_name}: {exc}") from None
+        if m.edge_control == "angle":
+            try:
+                m.set_edge_angle(v["edge_angle"])
+            except ValueError as exc:
+                raise StepRejected(f"{self.model_name}: input edge_angle: {exc}") from None
+
+    def _update_outputs(self) -> None:
+        m = self.model
+        if m is None:
+            return
+        t = float(m.mbs.systemData.GetTime())
+        kin = m.binding_kinematics()
+        react = m.binding_reactions()
+        obs = m.observe(t)
+        name = m.flex.name
+        radius = obs[f"{name}.edge_radius"]
+        origin, heading = m.frame.pose(t)
+        self.values.update(
+            binding_displacement=kin["normal_displacement"], binding_velocity=kin["normal_velocity"],
+            binding_reaction_longitudinal=react["force_longitudinal"],
+            binding_reaction_lateral=react["force_lateral"], binding_reaction_normal=react["force_normal"],
+            binding_torque_edging=react["torque_edging"], binding_torque_pitch=react["torque_pitch"],
+            binding_torque_yaw=react["torque_yaw"], ski_edge_angle=kin["edge_angle"],
+            penetration=obs[f"{name}.max_penetration"], tail_penetration=obs[f"{name}.tail_penetration"],
+            contact_area=obs[f"{name}.contact_area"], max_pressure=obs[f"{name}.max_pressure"],
+            skidding=m.skidding(obs),
+            lateral_slip=obs[f"{name}.lateral_slip"],
+            turn_radius=float(min(radius, STRAIGHT)) if math.isfinite(radius) else STRAIGHT,
+            track_x=float(origin[0]), track_y=float(origin[1]), track_angle=float(heading))
