@@ -8,10 +8,12 @@ Coupling (Gauss-Seidel, the skier steps first):
 * ski -> skier: ``binding_displacement`` and ``binding_velocity`` (along the
   load axis, into the snow), and ``turn_radius`` if the ski estimates it.
 
-Until the flexible ski FMU exists, the stand-in is ``SkisnowMassSpring`` with
-the preset ``rigid_ski_on_snow`` (a rigid ski on linearized snow, see
-``mass_spring.py``), coupled by ``binding_force -> force`` and
-``position/velocity -> binding_displacement/velocity``.
+The flexible ski FMU ``SkisnowSki`` (``ski.py``) has the ski contract; its
+start (speed, slope, track angle, edge angle and normal force) is matched to
+the skier's initial equilibrium (``ski_contract_start``).  The stand-in
+``SkisnowMassSpring`` with the preset ``rigid_ski_on_snow`` (a rigid ski on
+linearized snow, see ``mass_spring.py``) is coupled by ``binding_force -> force``
+and ``position/velocity -> binding_displacement/velocity``.
 """
 from __future__ import annotations
 
@@ -51,6 +53,24 @@ def turn_connections(ski_fmu: str | Path) -> tuple[list[Connection], str]:
                      f"position, velocity)")
 
 
+def ski_contract_start(ski_fmu, skier_parameters: dict) -> dict:
+    """Start parameters of a ski FMU with the ski contract that match the skier's start: speed,
+    slope, track angle, and the edge angle and normal force of the skier's initial equilibrium
+    (only those the ski FMU declares)."""
+    md = read_model_description(str(ski_fmu))
+    declared = {v.name for v in md.modelVariables if v.causality == "parameter"}
+    defaults = {v.name: v.start for v in SkierComponent.variables}
+    p = {**defaults, **skier_parameters}
+    beta = p["initial_track_angle"]
+    a_l, a_n = load_demand(p["speed"], p["turn_radius"], beta, p["slope_angle"], p["gravity"])
+    lean = math.atan2(a_l, a_n) if p["start_in_equilibrium"] else 0.0
+    edge = lean + p["angulation"]
+    load = p["mass"] * math.hypot(a_l, a_n) if p["start_in_equilibrium"] else 0.0
+    start = {"speed": p["speed"], "slope_angle": p["slope_angle"], "initial_track_angle": beta,
+             "initial_edge_angle": edge, "initial_normal_force": load * math.cos(p["angulation"])}
+    return {k: v for k, v in start.items() if k in declared}
+
+
 @dataclass
 class TurnRun:
     result: CoSimResult
@@ -76,6 +96,8 @@ def run_turn(skier_fmu, ski_fmu, stop_time: float | None = None, step: float = 1
     skier_p = dict(skier_parameters or {})
     skier_p.update(speed=speed, turn_radius=turn_radius)
     ski_p = dict(ski_parameters or {})
+    if interface == "ski contract":
+        ski_p = {**ski_contract_start(ski_fmu, skier_p), **ski_p}
     if interface == "stand-in":
         ski_p.setdefault("preset", "rigid_ski_on_snow")
         if ski_p["preset"] in PRESETS and PRESETS[ski_p["preset"]]:

@@ -21,7 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from analysis.track import smooth_track
+from analysis.track import fit_circle_algebraic, smooth_track
 
 POWER_PARTS = ("snow_pressure", "friction", "side_guidance", "applied")
 
@@ -136,14 +136,26 @@ class DynamicsResult:
         xy = self.track(name)
         return np.hypot(np.gradient(xy[:, 0], self.time), np.gradient(xy[:, 1], self.time))
 
-    def turn_radius(self, name: str, spacing: float = 0.05, lam: float | None = None,
-                    t_min: float | None = None) -> TurnRadius:
-        """r(s) along the track ``name`` (Eq. 4.15/4.16 on smoothing splines, ``analysis.track``),
-        from points resampled every ``spacing`` m of arc length (after ``t_min``)."""
+    def _window(self, name, t_min, t_max):
         xy, t = self.track(name), self.time
+        keep = np.ones(t.size, dtype=bool)
         if t_min is not None:
-            keep = t >= t_min
-            xy, t = xy[keep], t[keep]
+            keep &= t >= t_min
+        if t_max is not None:
+            keep &= t <= t_max
+        return xy[keep], t[keep]
+
+    def turn_radius(self, name: str, spacing: float = 0.05, smoothing_length: float = 0.7,
+                    lam: float | None = None, t_min: float | None = None, t_max: float | None = None) -> TurnRadius:
+        """r(s) along the track ``name`` (Eq. 4.15/4.16 on smoothing splines, ``analysis.track``),
+        from points resampled every ``spacing`` m of arc length (between t_min and t_max).
+
+        A simulated track has no measurement noise, only the skis' small vibrations, so the
+        generalized cross-validation of ``analysis.track`` would interpolate them; the smoothing
+        is set instead by a length (lam = smoothing_length^4 / spacing), or by ``lam``.  Points
+        closer than a smoothing length to the ends are not ``interior``.
+        """
+        xy, t = self._window(name, t_min, t_max)
         steps = np.hypot(*np.diff(xy, axis=0).T)
         s = np.concatenate([[0.0], np.cumsum(steps)])
         if s[-1] < 6 * spacing:
@@ -151,7 +163,15 @@ class DynamicsResult:
                              f"at a point spacing of {spacing} m")
         grid = np.arange(0.0, s[-1] + 1e-12, spacing)
         gx, gy, gt = np.interp(grid, s, xy[:, 0]), np.interp(grid, s, xy[:, 1]), np.interp(grid, s, t)
+        lam = smoothing_length ** 4 / spacing if lam is None else lam
         smooth = smooth_track(gx, gy, lam=lam)
         kappa = smooth.curvature()
+        ends = max(6, int(np.ceil(smoothing_length / spacing)))
         return TurnRadius(smooth.s, gx, gy, gt, 1.0 / np.maximum(np.abs(kappa), 1e-300), kappa,
-                          smooth.interior_mask(), smooth.lam)
+                          smooth.interior_mask(ends), smooth.lam)
+
+    def circle_radius(self, name: str, t_min: float | None = None, t_max: float | None = None) -> float:
+        """Radius [m] of the least-squares circle (Eq. 4.13/4.14) through the track between t_min
+        and t_max: the seed's mean radius r_A of a surveyed track (Sec. 4.3.4)."""
+        xy, _ = self._window(name, t_min, t_max)
+        return float(fit_circle_algebraic(xy[:, 0], xy[:, 1]).radius)

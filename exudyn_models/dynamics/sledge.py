@@ -85,7 +85,7 @@ class Sledge(SnowContactSystem):
         a, b, c = self.frame_size
         m = self.frame_mass
         inertia = [m * (b * b + c * c) / 12, m * (a * a + c * c) / 12, m * (a * a + b * b) / 12, 0.0, 0.0, 0.0]
-        self.body = mbs.AddObject(ObjectRigidBody(nodeNumber=self.body_node, physicsMass=m, physicsInertia=inertia))
+        self.body = mbs.AddObject(ObjectRigidBody(nodeNumber=self.body_node, mass=m, inertia=inertia))
         self.gravity_load = mbs.AddLoad(LoadMassProportional(
             markerNumber=mbs.AddMarker(MarkerBodyMass(bodyNumber=self.body)),
             loadVector=list(self.frame.gravity(0.0))))
@@ -93,11 +93,12 @@ class Sledge(SnowContactSystem):
         for s, side in zip(self.skis, (1.0, -1.0)):
             mount = mbs.AddMarker(MarkerBodyRigid(bodyNumber=self.body,
                                                   localPosition=[0.0, side * track_width / 2, -self.com_height]))
-            node = mbs.AddMarker(MarkerNodeRigid(nodeNumber=s.binding_node))
+            # the joint frame on the binding node is turned back to the frame's axes: A1 (A1^T R) = R
             A1 = s.placement.rotation()
-            self.joints.append(mbs.AddObject(ObjectJointGeneric(
-                markerNumbers=[mount, node], constrainedAxes=[1] * 6,
-                rotationMarker0=np.eye(3), rotationMarker1=A1.T @ R)))
+            node = mbs.AddMarker(MarkerNodeRigid(nodeNumber=s.binding_node,
+                                                 localHT=exu.HT(rotation=A1.T @ R, translation=[0.0, 0.0, 0.0])))
+            self.joints.append(mbs.AddObject(ObjectJointGeneric(markerNumbers=[mount, node],
+                                                                constrainedAxes=[1] * 6)))
         ground = mbs.AddNode(NodePointGround())
         g_marker = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=ground, coordinate=0))
         self.holds = [mbs.AddObject(CoordinateConstraint(markerNumbers=[

@@ -42,6 +42,8 @@ class Driver:
                 self.fmu.setString(ref, [value])
             elif isinstance(value, bool):
                 self.fmu.setBoolean(ref, [value])
+            elif isinstance(value, int):
+                (self.fmu.setInteger if self.version == 2 else self.fmu.setInt32)(ref, [value])
             elif self.version == 2:
                 self.fmu.setReal(ref, [float(value)])
             else:

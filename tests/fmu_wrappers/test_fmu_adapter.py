@@ -90,7 +90,14 @@ CASES = {"mass_spring": (dict(mass=M, stiffness=K, damping=C, initial_position=X
                          ("position", "velocity", "acceleration", "spring_force"), lambda k: {"force": force(k)}),
          "skier": (dict(start_in_equilibrium=False),
                    ("binding_force", "lean_angle", "track_x", "com_velocity"),
-                   lambda k: {"binding_displacement": 1e-3 * np.sin(k), "turn_radius": 15.0 + k})}
+                   lambda k: {"binding_displacement": 1e-3 * np.sin(k), "turn_radius": 15.0 + k}),
+         # the snow's memory (groove on the snow, the snow wall) is part of the state: hypoplastic law
+         "ski": (dict(elements=6, snow_law="hypoplastic", max_internal_step=4e-3),
+                 ("binding_displacement", "binding_reaction_lateral", "turn_radius", "tail_penetration"),
+                 lambda k: {"binding_force_normal": 700.0 + 60.0 * np.sin(k), "edge_angle": 0.33 + 0.01 * np.sin(k)}),
+         "sledge": (dict(elements=4, max_internal_step=5e-3),
+                    ("com_x", "heading", "speed", "outer_normal_force"),
+                    lambda k: {"push_force_x": 20.0 * np.sin(k)})}
 
 
 @pytest.mark.parametrize("version", VERSIONS)

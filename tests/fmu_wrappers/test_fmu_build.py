@@ -69,8 +69,8 @@ def test_never_overwrites_a_foreign_file(tmp_path):
     path = build_fmu("skier", tmp_path, overwrite=True)
     assert is_skisnow_fmu(path)
     assert build_fmu("skier", tmp_path) == path          # our own file is replaced without asking
-    with pytest.raises(ValueError, match="unknown FMU 'ski'; known: mass_spring, skier"):
-        build_fmu("ski", tmp_path)
+    with pytest.raises(ValueError, match="unknown FMU 'boot'; known: mass_spring, skier, ski, sledge"):
+        build_fmu("boot", tmp_path)
     with pytest.raises(ValueError, match="FMI version"):
         build_fmu("skier", tmp_path, fmi_version=1)
 

@@ -12,6 +12,7 @@ from libcosimpy.CosimSlave import CosimLocalSlave   # noqa: E402
 from libcosimpy._internal import get_last_error_message   # noqa: E402
 
 from fmu_wrappers.mass_spring import MassSpringComponent   # noqa: E402
+from fmu_wrappers.ski import SkiComponent   # noqa: E402
 from fmu_wrappers.skier import SkierComponent   # noqa: E402
 
 log_output_level(CosimLogLevel.ERROR)
@@ -44,6 +45,8 @@ def direct(component, initial, outputs):
 @pytest.mark.parametrize("name,component,initial,outputs", [
     ("mass_spring", MassSpringComponent, {"force": 2.0, "stiffness": 250.0}, ["position", "velocity"]),
     ("skier", SkierComponent, {"binding_displacement": 0.002}, ["binding_force", "lean_angle"]),
+    ("ski", SkiComponent, {"elements": 6, "binding_force_normal": 700.0},
+     ["binding_displacement", "binding_reaction_normal", "turn_radius"]),
 ])
 def test_libcosim_runs_the_fmi2_fmus(fmus, name, component, initial, outputs):
     got = libcosim_run(fmus[name], initial, outputs)

@@ -1,0 +1,133 @@
+"""fmu_wrappers/ski.py and sledge.py: the flexible ski and the sledge as FMUs.
+
+References: the model driven directly (exudyn_models.dynamics.DrivenSki with
+exudyn_models.dynamics.simulate, no FMI code); fmpy and its validator; the
+component's own parameter checks.
+"""
+import math
+
+import fmpy
+import numpy as np
+import pytest
+from fmu_test_driver import Driver
+
+from exudyn_models.dynamics import DrivenSki, simulate, solver_settings
+from exudyn_models.foundation import CoulombFriction, SideGuidance
+from exudyn_models.ski import preset
+from exudyn_models.snow import HypoplasticSnow
+from fmu_wrappers.ski import SkiComponent
+from fmu_wrappers.sledge import SledgeComponent
+
+VERSIONS = [2, 3]
+H, N = 4e-3, 12                       # communication step [s] and number of steps
+PARAMS = dict(elements=6, snow_law="hypoplastic", max_internal_step=2e-3, spectral_radius=1.0,
+              initial_normal_force=700.0)
+
+
+def load(k):
+    return 700.0 + 80.0 * math.sin(0.7 * k)
+
+
+def pick(fmus, fmus3, version):
+    return fmus if version == 2 else fmus3
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_simulate_fmu_runs_the_ski_and_the_sledge(fmus, fmus3, version):
+    paths = pick(fmus, fmus3, version)
+    r = fmpy.simulate_fmu(str(paths["ski"]), stop_time=0.02, output_interval=0.004,
+                          start_values={"elements": 6, "binding_force_normal": 700.0})
+    assert r["time"][-1] == pytest.approx(0.02)
+    assert np.all(np.isfinite(r["binding_displacement"])) and np.all(r["penetration"] > 0)
+    assert 5.0 < r["turn_radius"][-1] < 40.0                         # carving, not straight
+    r = fmpy.simulate_fmu(str(paths["sledge"]), stop_time=0.02, output_interval=0.005,
+                          start_values={"elements": 4})
+    assert np.all(np.diff(r["com_y"]) > 0)                            # released down the slope
+    assert r["speed"][-1] > 3.0                                       # and faster
+
+
+def direct_run():
+    """The ski driven directly: DrivenSki + simulate, the inputs changed at the communication points."""
+    ski = DrivenSki(preset("A"), HypoplasticSnow(6.25e6), speed=10.0, edge_angle=math.radians(20.0),
+                    elements=6, friction=CoulombFriction(0.05), guidance=SideGuidance(100e3))
+    ski.settle(700.0)
+    out = []
+    for k in range(N):
+        ski.set_loads(load(k), 0.0, 0.0)
+        ski.set_edge_angle(math.radians(20.0))
+        simulate(ski, H, 2e-3, settings=solver_settings(2e-3, spectral_radius=1.0), observe_every=100)
+        out.append([ski.binding_kinematics()["normal_displacement"], ski.binding_reactions()["force_lateral"],
+                    ski.carving_radius()])
+    return np.array(out)
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_fmu_run_equals_the_direct_exudyn_run(fmus, fmus3, version):
+    # trapezoidal rule (spectral radius 1): restarting at every communication point with the
+    # accelerations kept is the uninterrupted run (tests/fmu_wrappers/test_exudyn_stepper.py)
+    d = Driver(pick(fmus, fmus3, version)["ski"])
+    try:
+        d.set(**PARAMS)
+        d.init()
+        got = []
+        for k in range(N):
+            d.set(binding_force_normal=load(k))
+            assert d.step(k * H, H)
+            got.append(d.get("binding_displacement", "binding_reaction_lateral", "turn_radius"))
+        assert not d.errors()
+    finally:
+        d.close()
+    want = direct_run()
+    rel = np.max(np.abs(np.array(got) - want) / np.max(np.abs(want), axis=0))
+    assert rel <= 1e-9, rel
+
+
+@pytest.mark.parametrize("version", VERSIONS)
+def test_bad_input_gives_an_error_status_and_a_message(fmus, fmus3, version):
+    paths = pick(fmus, fmus3, version)
+    for params, message in ((dict(preset="Z"), "unknown ski preset 'Z'"),
+                            (dict(snow_law="powder"), "unknown snow_law 'powder'"),
+                            (dict(elements=2), "parameter elements must lie in [4, 200]"),
+                            (dict(snow_k=-1.0), "k must be a positive finite number"),
+                            (dict(ski_file="/nonexistent/ski.csv"), "no such file")):
+        d = Driver(paths["ski"])
+        try:
+            d.set(**params)
+            d.init()
+            assert not d.step(0.0, H)                                  # Discard, no crash
+            assert any(message in m for m in d.errors()), (message, d.errors())
+        finally:
+            d.close()
+    d = Driver(paths["ski"])
+    try:
+        d.set(elements=6, max_communication_step=0.01)
+        d.init()
+        before = d.get("binding_displacement", "penetration")
+        d.set(binding_force_normal=float("nan"))
+        assert not d.step(0.0, H)
+        assert any("binding_force_normal of Ski are not finite" in m for m in d.errors())
+        d.set(binding_force_normal=700.0)
+        assert not d.step(0.0, 0.02)                                   # longer than max_communication_step
+        assert any("longer than max_communication_step" in m for m in d.errors())
+        d.set(edge_angle=-0.3)                                         # the other edge: refused
+        assert not d.step(0.0, H)
+        assert any("would load the other one" in m for m in d.errors())
+        d.set(edge_angle=0.349, binding_force_normal=1e9)              # the snow cannot take this step
+        assert not d.step(0.0, H)
+        assert any("Exudyn could not integrate" in m or "not finite" in m for m in d.errors())
+        assert d.get("binding_displacement", "penetration") == before   # the state is unchanged
+        d.set(binding_force_normal=700.0)
+        assert d.step(0.0, H)                                          # and it goes on
+    finally:
+        d.close()
+
+
+def test_components_check_their_parameters():
+    c = SledgeComponent()
+    c.set("mass", 5.0)                                # lighter than its two skis
+    with pytest.raises(ValueError, match="does not exceed the mass of its skis"):
+        c.initialize()
+    c = SkiComponent()
+    c.set("drive", "wheels")
+    with pytest.raises(ValueError, match="unknown drive 'wheels'"):
+        c.initialize()
