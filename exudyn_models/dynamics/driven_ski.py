@@ -207,6 +207,14 @@ class DrivenSki(SnowContactSystem):
                 "torque_edging": float(-self.side * torque @ t_axis), "torque_pitch": float(torque @ j),
                 "torque_yaw": float(torque @ n)}
 
+    def observe(self, t: float) -> dict[str, float]:
+        """The snow's read-offs (``SnowContactSystem.observe``) and the binding's motion and loads
+        (``binding.<name>`` of ``binding_kinematics`` and ``binding_reactions``)."""
+        out = super().observe(t)
+        out.update({f"binding.{k}": float(v) for k, v in self.binding_kinematics().items()})
+        out.update({f"binding.{k}": float(v) for k, v in self.binding_reactions().items()})
+        return out
+
     # -- start ---------------------------------------------------------------------------------------
     def skidding(self, observations: dict | None = None) -> bool:
         """True when the snow does not hold the ski in its turn: the binding must push the ski

@@ -1,0 +1,75 @@
+"""dynamics/driven_ski.py: the ski of the co-simulation, against the static model it is built from.
+
+Reference: beam/ski_system.py + solvers/static.py (the quasi-static ski of
+Sec. 5.2, its own assembly and constraints): the same ski, load and edge angle
+must give the same penetration, contact, edging torque and carved radius.
+Also: a load step settles at the static answer for the new load.
+"""
+import math
+
+import numpy as np
+import pytest
+from conftest import K_SOFT, driven
+
+from exudyn_models.beam import BootLoad, SkiSystem
+from exudyn_models.dynamics import simulate
+from exudyn_models.ski import preset
+from exudyn_models.snow import ElasticSnow
+from exudyn_models.solvers import solve_static
+
+F, PHI = 800.0, math.radians(20.0)
+
+
+@pytest.fixture(scope="module")
+def static():
+    system = SkiSystem(preset("A"), ElasticSnow(K_SOFT), elements=8, dead_load=False)
+    return solve_static(system, BootLoad(F), PHI)     # the static model's phi > 0 is the right edge: the mirror image
+
+
+def test_the_settled_ski_is_the_static_solution(static):
+    ski = driven(elements=8, friction=0.0, p_ult=0.0, gravity=False)
+    ski.settle(F)
+    obs = ski.observe(0.0)
+    run = static.running
+    _, _, edge = ski.loaded_edge(0, stations=run.x.size)            # the static read-off's stations
+    assert np.allclose(edge, run.edge_penetration(), rtol=0, atol=2e-3 * run.max_penetration)
+    assert obs["A.contact_area"] == pytest.approx(run.contact_area, rel=5e-3)
+    q, _ = ski.ski_coordinates()                                    # statics: the snow carries the boot load
+    m = ski.binding.maps
+    applied_z = float(np.sum(m.weight * ski.binding.point_loads(q)[:, 2]))
+    assert obs["A.normal_force"] == pytest.approx(-applied_z, rel=1e-8)
+    assert -applied_z == pytest.approx(F * math.cos(PHI), rel=1e-3)   # a follower load: the boot pitches
+    react = ski.binding_reactions()
+    # the binding's normal vs the pitched boot (normals up to 0.6 deg off): cos -> 1 - 7e-4
+    assert react["force_normal"] == pytest.approx(F, rel=2e-3)
+    assert react["torque_edging"] == pytest.approx(abs(static.Mx), rel=5e-3)
+    assert ski.carving_radius() == pytest.approx(static.turn_radius().radius, rel=5e-3)
+
+
+def test_a_load_step_oscillates_about_the_static_answer_for_the_new_load():
+    # elastic snow does not damp: the ski bounces about its new equilibrium (period ~ 15 ms); the
+    # mean over whole periods is the static answer
+    ski = driven(elements=8, friction=0.0, p_ult=0.0, gravity=False, turn_radius=1e9)
+    ski.settle(600.0)
+    ski.set_loads(800.0)
+    ski.set_speed(0.0)
+    r = simulate(ski, 0.3, 1e-3, spectral_radius=1.0, observe_every=1)
+    w = r["binding.normal_displacement"][r.obs_time > 0.1]
+    again = driven(elements=8, friction=0.0, p_ult=0.0, gravity=False, turn_radius=1e9)
+    again.settle(800.0)
+    static = again.binding_kinematics()["normal_displacement"]
+    assert np.ptp(w) > 0.1 * static                                # it does bounce
+    assert np.mean(w) == pytest.approx(static, rel=0.02)
+
+
+def test_motion_drive_reacts_with_the_load_it_was_settled_with():
+    ski = driven(elements=6, friction=0.0, p_ult=0.0, gravity=False, drive="motion", turn_radius=1e9)
+    ski.settle(700.0)
+    ski.set_speed(0.0)
+    r = simulate(ski, 0.3, 1e-3, spectral_radius=1.0, observe_every=1)
+    # held at the binding node (not over the boot any more) the ski rocks about a new equilibrium;
+    # over whole periods the binding carries what the snow carries (no gravity here)
+    late = r.obs_time > 0.1
+    snow = r["A.normal_force"][late] / math.cos(PHI)                 # along the binding's normal
+    assert np.mean(r["binding.force_normal"][late]) == pytest.approx(np.mean(snow), rel=0.01)
+    assert np.mean(snow) == pytest.approx(700.0, rel=0.05)
