@@ -71,6 +71,29 @@ def ski_contract_start(ski_fmu, skier_parameters: dict) -> dict:
     return {k: v for k, v in start.items() if k in declared}
 
 
+def initial_binding_displacement(ski_fmu, ski_parameters: dict) -> float | None:
+    """The binding displacement a skisnow ski FMU starts with (its component initialized here with
+    the same parameters), or None for a foreign FMU."""
+    import json
+    import zipfile
+
+    from .build import MARKER
+    from .catalog import CATALOG
+    try:
+        with zipfile.ZipFile(ski_fmu) as z:
+            info = json.loads(z.read(MARKER))
+        spec = CATALOG[info["skisnow_fmu"]]
+    except (KeyError, OSError, ValueError, zipfile.BadZipFile):
+        return None
+    component = spec.component_class()()
+    if "binding_displacement" not in component.spec:
+        return None
+    for name, value in ski_parameters.items():
+        component.set(name, value)
+    component.initialize()
+    return float(component.get("binding_displacement"))
+
+
 @dataclass
 class TurnRun:
     result: CoSimResult
@@ -98,6 +121,9 @@ def run_turn(skier_fmu, ski_fmu, stop_time: float | None = None, step: float = 1
     ski_p = dict(ski_parameters or {})
     if interface == "ski contract":
         ski_p = {**ski_contract_start(ski_fmu, skier_p), **ski_p}
+        start = initial_binding_displacement(ski_fmu, ski_p)
+        if start is not None:           # the skier's equilibrium start needs the binding's start
+            skier_p.setdefault("binding_displacement", start)
     if interface == "stand-in":
         ski_p.setdefault("preset", "rigid_ski_on_snow")
         if ski_p["preset"] in PRESETS and PRESETS[ski_p["preset"]]:

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from fmu_wrappers.mass_spring import PRESETS
-from fmu_wrappers.turn import run_turn, turn_connections
+from fmu_wrappers.turn import run_turn, ski_contract_start, turn_connections
 
 STOP = 0.2
 TRANSIENT = dict(start_in_equilibrium=False, slope_angle=math.radians(20.0), max_internal_step=1.25e-4)
@@ -46,3 +46,31 @@ def test_connections_need_a_ski_interface(fmus):
     assert kind == "stand-in" and [c.label for c in conns][0] == "skier.binding_force -> ski.force"
     with pytest.raises(ValueError, match="speed and turn radius must be > 0"):
         run_turn(fmus["skier"], fmus["mass_spring"], speed=0.0)
+
+
+SKI = dict(elements=6, max_internal_step=2.5e-4, snow_law="hypoplastic")
+SHORT = 0.04
+
+
+def test_the_turn_with_the_flexible_ski_fmu_converges_at_first_order(fmus):
+    """skier + the real ski FMU (SkisnowSki, hypoplastic snow: elastic snow does not damp the ski's
+    bounce on it, which then dominates a short run): the ski contract, started in the skier's
+    equilibrium; constant extrapolation (first order); Gauss-Seidel is unstable here at H = 2 ms."""
+    def force(step, extrapolation="constant"):
+        run = run_turn(fmus["skier"], fmus["ski"], stop_time=SHORT, step=step, extrapolation=extrapolation,
+                       ski_parameters=SKI,
+                       skier_parameters=dict(slope_angle=math.radians(20.0), max_internal_step=2.5e-4))
+        assert run.interface == "ski contract"
+        res = run.result
+        return np.interp(np.linspace(0.0, SHORT, 33), res.time, res["skier.binding_force"]), res
+
+    reference, res = force(2.5e-4, "linear")
+    # the ski is settled under the skier's start load (Eq. 4.3 at the skier's start radius) and the
+    # skier starts on the binding where that puts it: the leg carries exactly that load at t = 0
+    start = ski_contract_start(fmus["ski"], dict(slope_angle=math.radians(20.0), speed=10.0, turn_radius=15.0))
+    assert reference[0] == pytest.approx(start["initial_normal_force"], rel=1e-6)
+    assert 5.0 < res["ski.turn_radius"][-1] < 20.0
+    errors = np.array([np.max(np.abs(force(h)[0] - reference)) for h in (1e-3, 5e-4)])
+    order = math.log2(errors[0] / errors[1])
+    assert order > 0.7, (errors, order)
+    assert errors[-1] < 0.02 * np.max(np.abs(reference))
