@@ -10,8 +10,8 @@ def test_fmu_build_writes_valid_fmus_and_keeps_foreign_files(tmp_path, capsys):
     out = tmp_path / "fmus"
     assert main(["fmu", "build", str(out), "--fmi", "2", "3"]) == 0
     names = sorted(p.name for p in out.glob("*.fmu"))
-    assert names == ["SkisnowMassSpring.fmu", "SkisnowMassSpringFmi3.fmu", "SkisnowSkier.fmu",
-                     "SkisnowSkierFmi3.fmu"]
+    assert names == ["SkisnowMassSpring.fmu", "SkisnowMassSpringFmi3.fmu", "SkisnowSki.fmu", "SkisnowSkiFmi3.fmu",
+                     "SkisnowSkier.fmu", "SkisnowSkierFmi3.fmu", "SkisnowSledge.fmu", "SkisnowSledgeFmi3.fmu"]
     assert all(validate_fmu(str(out / n)) == [] for n in names)
     assert main(["fmu", "build", str(out), "--only", "skier"]) == 0          # ours: replaced
     foreign = tmp_path / "x"
@@ -20,8 +20,8 @@ def test_fmu_build_writes_valid_fmus_and_keeps_foreign_files(tmp_path, capsys):
     assert main(["fmu", "build", str(foreign), "--only", "skier"]) == 2
     assert "not an FMU built by skisnow" in capsys.readouterr().err
     assert (foreign / "SkisnowSkier.fmu").read_text() == "mine"
-    assert main(["fmu", "build", str(foreign), "--only", "ski"]) == 2
-    assert "unknown FMU 'ski'" in capsys.readouterr().err
+    assert main(["fmu", "build", str(foreign), "--only", "boot"]) == 2
+    assert "unknown FMU 'boot'" in capsys.readouterr().err
 
 
 def test_cosim_runs_the_turn_and_writes_its_outputs(tmp_path, capsys):
