@@ -100,9 +100,11 @@ def normal_distances(x, y, u, v, r) -> np.ndarray:
 _UNITS = {"u": "m", "v": "m", "r": "m"}
 
 
-def fit_circle_algebraic(x, y) -> CircleFit:
+def fit_circle_algebraic(x, y, *, intervals: bool = True) -> CircleFit:
     """The circle minimizing sum eps_i^2 of Eq. 4.13/4.14, solved exactly (linear
-    least squares).  At least 3 points, not all on one line."""
+    least squares).  At least 3 points, not all on one line.  ``intervals=False``
+    skips the intervals of u, v, r (``estimates`` empty), for callers that need
+    the circle only, many times."""
     x, y = points_2d(x, y, min_points=3, what="circle fit")
     # translation and scaling leave the minimizer unchanged (eps scales by s^2): condition the solve
     x0, y0 = float(np.mean(x)), float(np.mean(y))
@@ -119,9 +121,11 @@ def fit_circle_algebraic(x, y) -> CircleFit:
     us, vs = q[0] / 2.0, q[1] / 2.0
     r = s * float(np.sqrt(q[2] + us ** 2 + vs ** 2))
     u, v = x0 + s * us, y0 + s * vs
-    eps = algebraic_residuals(x, y, u, v, r)
-    J = np.column_stack([-2.0 * (x - u), -2.0 * (y - v), np.full_like(x, -2.0 * r)])
-    estimates, _, _, notes = estimates_from_jacobian(["u", "v", "r"], [u, v, r], J, eps, units=_UNITS)
+    estimates, notes = {}, []
+    if intervals:
+        eps = algebraic_residuals(x, y, u, v, r)
+        J = np.column_stack([-2.0 * (x - u), -2.0 * (y - v), np.full_like(x, -2.0 * r)])
+        estimates, _, _, notes = estimates_from_jacobian(["u", "v", "r"], [u, v, r], J, eps, units=_UNITS)
     return CircleFit(center_x=float(u), center_y=float(v), radius=r, method="algebraic (Eq. 4.14)",
                      x=x, y=y, estimates=estimates, notes=tuple(notes))
 

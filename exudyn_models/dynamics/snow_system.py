@@ -250,7 +250,9 @@ class SnowContactSystem:
             if self.groove is not None:
                 self.foundation.commit_groove(q_abs, t)
             if self.guidance is not None:
-                self.foundation.commit_wall(q_abs, t)
+                last = self.last         # the converged iterate's own evaluation, if that was the last one
+                same = last is not None and last["t"] == t and np.array_equal(last["q"], q_abs)
+                self.foundation.commit_wall(q_abs, t, last["loads"] if same else None)
 
     # -- energy (see energy.py) ---------------------------------------------------------------------
     def gravity_loads(self) -> list[tuple[int, np.ndarray]]:
@@ -326,14 +328,21 @@ class SnowContactSystem:
         """Radius [m] of the least-squares circle (Eq. 4.13/4.14) through ski k's loaded edge where
         it is in the snow, projected on the snow surface: the radius the ski would carve; inf if
         fewer than 3 stations touch."""
+        q_abs, _ = self.ski_coordinates()
+        cache = self.__dict__.setdefault("_edge_radius", {})
+        hit = cache.get(k)
+        if hit is not None and np.array_equal(hit[0], q_abs):
+            return hit[1]
         x, y, pen = self.loaded_edge(k)
         inside = pen > 0
-        if inside.sum() < 3:
-            return math.inf
-        try:
-            return float(fit_circle_algebraic(x[inside], y[inside]).radius)
-        except CircleFitError:
-            return math.inf
+        radius = math.inf
+        if inside.sum() >= 3:
+            try:
+                radius = float(fit_circle_algebraic(x[inside], y[inside], intervals=False).radius)
+            except CircleFitError:
+                pass
+        cache[k] = (q_abs, radius)
+        return radius
 
     # -- hooks of the time integration ------------------------------------------------------------
     def before_step(self, t: float) -> None:

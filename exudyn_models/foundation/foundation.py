@@ -324,14 +324,18 @@ class SnowFoundation:
         nu = SideGuidance.across(side, self.w_x, ry, rz)
         return -side * np.einsum("ni,ni->n", nu, v_edge)
 
-    def commit_wall(self, q_abs: np.ndarray, t: float = 0.0) -> None:
-        """The snow wall after a converged step (see SideGuidance.committed)."""
+    def commit_wall(self, q_abs: np.ndarray, t: float = 0.0, loads: DynamicLoads | None = None) -> None:
+        """The snow wall after a converged step (see SideGuidance.committed); ``loads`` of that
+        state, if at hand, save evaluating the surface again."""
         if self.guidance is None:
             return
-        s = self.surface(q_abs, t=t)
+        s = self.surface(q_abs, t=t) if loads is None else loads.surface
         X_e = self._edge_snow_points(s, t)
-        _, delta = self.guidance.terms(s.e0, s.t, s.w, None, None, self.wall, X_e, self.frame.snow_jacobian(t),
-                                       self.frame.surface_to_frame(t), self._k_wall, jacobian=False)
+        if loads is None:
+            _, delta = self.guidance.terms(s.e0, s.t, s.w, None, None, self.wall, X_e, self.frame.snow_jacobian(t),
+                                           self.frame.surface_to_frame(t), self._k_wall, jacobian=False)
+        else:
+            delta = loads.wall_deflection
         side = SideGuidance.edge_side(s.t)
         nu = SideGuidance.across(side, self.w_x, s.u[:, 3:6], s.u[:, 6:9])
         into = side[:, None] * (nu @ self.frame.snow_jacobian(t).T)      # into the wall, snow coordinates

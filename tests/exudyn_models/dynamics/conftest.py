@@ -1,22 +1,8 @@
-"""Small systems shared by the dynamics tests (coarse meshes, short times: see benchmarks for long runs)."""
-import math
-
-import numpy as np
+"""Fixtures of the dynamics tests (the helpers live in dynamics_cases.py)."""
 import pytest
+from dynamics_cases import K_SOFT, driven
 
-from exudyn_models.dynamics import DrivenSki
-from exudyn_models.foundation import CoulombFriction, SideGuidance
-from exudyn_models.ski import preset
-from exudyn_models.snow import ElasticSnow, HypoplasticSnow
-
-K_SOFT = 6.25e6          # N/m^3, the seed's "rather soft snow" (Sec. 5.2)
-
-
-def driven(snow=None, *, elements=8, friction=0.05, p_ult=100e3, turn_radius="ski", **kw):
-    ski = DrivenSki(preset("A"), snow or ElasticSnow(K_SOFT), speed=10.0, edge_angle=math.radians(20.0),
-                    elements=elements, friction=CoulombFriction(friction) if friction else None,
-                    guidance=SideGuidance(p_ult) if p_ult else None, turn_radius=turn_radius, **kw)
-    return ski
+from exudyn_models.snow import HypoplasticSnow
 
 
 @pytest.fixture
@@ -24,9 +10,3 @@ def settled_ski():
     ski = driven(HypoplasticSnow(K_SOFT))
     ski.settle(700.0)
     return ski
-
-
-def dense(trip, n):
-    K = np.zeros((n, n))
-    np.add.at(K, (trip[:, 0].astype(int), trip[:, 1].astype(int)), trip[:, 2])
-    return K

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import K_SOFT, driven
+from dynamics_cases import K_SOFT, driven
 
 from exudyn_models.beam import BootLoad, SkiSystem
 from exudyn_models.dynamics import simulate

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from conftest import dense, driven
+from dynamics_cases import dense, driven
 
 from exudyn_models.foundation import SideGuidance, WallState
 

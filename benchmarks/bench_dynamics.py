@@ -1,0 +1,151 @@
+"""Speed of the time simulation: the sledge on two flexible skis, and the ski FMU's overhead.
+
+1. The sledge on two skis of 24 ObjectANCFBeam elements each, soft snow
+   (elastic, k = 6.25e6 N/m^3; and hypoplastic), friction and the snow wall,
+   released at 3 m/s on 13 deg: 3 s of simulated time.  Baseline measured in
+   the same run (over 0.3 s): Exudyn's full Newton (Jacobian every iteration),
+   relative tolerance 1e-8, time step 1 ms.  Compared: modified Newton with the
+   Jacobian kept over iterations and steps, tolerance 1e-4, steps of 2 and 5 ms.
+   Printed: real-time factor (simulated s per wall s), cost per simulated
+   second relative to the baseline, Newton iterations and Jacobians per step,
+   and the heading after 3 s against the 2 ms run (the accuracy of 5 ms).
+2. The ski FMU at a 1 ms communication step: the model stepped directly
+   (``ExudynStepper.step`` on the component's system: the baseline), the
+   component (``SkiComponent.step``: inputs, step, outputs), the FMI 2.0 FMU
+   through fmpy's low-level API (setReal, doStep, getReal).
+
+Run: ``python benchmarks/bench_dynamics.py`` (about 2 minutes on one core).
+"""
+from __future__ import annotations
+
+import math
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from exudyn_models.dynamics import Sledge, simulate, solver_settings  # noqa: E402
+from exudyn_models.foundation import CoulombFriction, SideGuidance  # noqa: E402
+from exudyn_models.ski import preset  # noqa: E402
+from exudyn_models.snow import ElasticSnow, HypoplasticSnow  # noqa: E402
+
+ELEMENTS = 24
+
+
+def progress(message):
+    print(message, file=sys.stderr, flush=True)
+
+
+def sledge(snow):
+    s = Sledge(preset("4.1-H"), snow, elements=ELEMENTS, friction=CoulombFriction(0.05),
+               guidance=SideGuidance(100e3))
+    s.settle()
+    s.release(3.0)
+    return s
+
+
+def run(snow, duration, step, **settings):
+    s = sledge(snow)
+    cfg = solver_settings(step, **settings)
+    t0 = time.perf_counter()
+    r = simulate(s, duration, step, settings=cfg, observe_every=max(1, int(round(0.05 / step))))
+    wall = time.perf_counter() - t0
+    steps = max(r.solver_stats["steps"], 1)
+    return {"rt": duration / wall, "cost": wall / duration, "newton": r.solver_stats["newton_iterations"] / steps,
+            "jacobians": r.solver_stats["jacobians"] / steps, "heading": s.frame_state()["heading"]}
+
+
+def bench_sledge():
+    rows = []
+    progress("sledge baseline: full Newton, tolerance 1e-8, 1 ms, 0.3 s")
+    base = run(ElasticSnow(6.25e6), 0.3, 1e-3, modified_newton=False, newton_tolerance=1e-8, spectral_radius=0.8)
+    rows.append(("elastic, full Newton, tol 1e-8, h = 1 ms (0.3 s)", base))
+    for step in (2e-3, 5e-3):
+        progress(f"sledge elastic, modified Newton, h = {step * 1e3:g} ms, 3 s")
+        rows.append((f"elastic, modified Newton, tol 1e-4, h = {step * 1e3:g} ms (3 s)",
+                     run(ElasticSnow(6.25e6), 3.0, step)))
+    progress("sledge hypoplastic, h = 5 ms, 3 s")
+    rows.append(("hypoplastic, modified Newton, tol 1e-4, h = 5 ms (3 s)", run(HypoplasticSnow(6.25e6), 3.0, 5e-3)))
+    print(f"\nSledge on two skis of {ELEMENTS} ObjectANCFBeam elements, soft snow, released at 3 m/s on 13 deg")
+    print(f"{'configuration':58s} {'x real time':>11s} {'cost/baseline':>13s} {'Newton/step':>11s} "
+          f"{'Jac/step':>8s} {'heading(3 s)':>12s}")
+    for name, row in rows:
+        heading = f"{math.degrees(row['heading']):.3f} deg" if "3 s" in name else ""
+        print(f"{name:58s} {row['rt']:11.3f} {row['cost'] / base['cost']:13.3f} {row['newton']:11.2f} "
+              f"{row['jacobians']:8.3f} {heading:>12s}")
+    h2, h5 = rows[1][1]["heading"], rows[2][1]["heading"]
+    print(f"heading after 3 s, 5 ms against 2 ms: {math.degrees(h5 - h2):+.4f} deg "
+          f"(of {math.degrees(h2 - math.radians(20.0)):.2f} deg turned)")
+
+
+def bench_fmu(steps=300, dt=1e-3):
+    from fmpy import extract, read_model_description
+    from fmpy.fmi2 import FMU2Slave
+
+    from fmu_wrappers.build import build_fmu
+    from fmu_wrappers.ski import SkiComponent
+
+    params = dict(elements=ELEMENTS, max_internal_step=1e-3)
+
+    def component():
+        c = SkiComponent()
+        for k, v in params.items():
+            c.set(k, v)
+        c.initialize()
+        return c
+
+    progress("ski FMU overhead: direct stepper")
+    c = component()
+    model, stepper = c.model, c.stepper
+    t0 = time.perf_counter()
+    for k in range(steps):
+        model.set_loads(800.0 + 50.0 * math.sin(k * dt), 0.0, 0.0)
+        stepper.step(dt)
+    direct = (time.perf_counter() - t0) / steps
+    progress("ski FMU overhead: component")
+    c = component()
+    t0 = time.perf_counter()
+    for k in range(steps):
+        c.set("binding_force_normal", 800.0 + 50.0 * math.sin(k * dt))
+        c.step(c.time, dt)
+        c.get("binding_displacement")
+    comp = (time.perf_counter() - t0) / steps
+    progress("ski FMU overhead: FMU (FMI 2.0, fmpy)")
+    with tempfile.TemporaryDirectory() as tmp:
+        path = build_fmu("ski", tmp)
+        md = read_model_description(str(path))
+        vr = {v.name: v.valueReference for v in md.modelVariables}
+        folder = extract(str(path))
+        fmu = FMU2Slave(guid=md.guid, unzipDirectory=folder, modelIdentifier=md.coSimulation.modelIdentifier,
+                        instanceName="ski")
+        fmu.instantiate()
+        fmu.setInteger([vr["elements"]], [ELEMENTS])
+        fmu.setReal([vr["max_internal_step"]], [1e-3])
+        fmu.setupExperiment(startTime=0.0)
+        fmu.enterInitializationMode()
+        fmu.exitInitializationMode()
+        outs = [vr[n] for n in ("binding_displacement", "binding_velocity", "turn_radius")]
+        t0 = time.perf_counter()
+        for k in range(steps):
+            fmu.setReal([vr["binding_force_normal"]], [800.0 + 50.0 * math.sin(k * dt)])
+            fmu.doStep(currentCommunicationPoint=k * dt, communicationStepSize=dt)
+            fmu.getReal(outs)
+        fmu_time = (time.perf_counter() - t0) / steps
+        fmu.terminate()
+        fmu.freeInstance()
+    print(f"\nSki FMU ({ELEMENTS} elements, elastic snow) at a {dt * 1e3:g} ms communication step, {steps} steps")
+    print(f"{'':44s} {'ms/step':>8s} {'ratio':>7s}")
+    for name, value in (("direct ExudynStepper.step (baseline)", direct), ("SkiComponent.step (+ outputs)", comp),
+                        ("FMU FMI 2.0 via fmpy (set, doStep, get)", fmu_time)):
+        print(f"{name:44s} {value * 1e3:8.3f} {value / direct:7.3f}")
+    print(f"FMU overhead: {100 * (fmu_time / direct - 1):.1f} % against direct stepping "
+          f"({100 * (fmu_time / comp - 1):.1f} % against the component: the FMI layer alone)")
+
+
+if __name__ == "__main__":
+    bench_sledge()
+    bench_fmu()
