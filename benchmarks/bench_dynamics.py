@@ -48,12 +48,18 @@ def sledge(snow):
     return s
 
 
-def run(snow, duration, step, **settings):
-    s = sledge(snow)
-    cfg = solver_settings(step, **settings)
-    t0 = time.perf_counter()
-    r = simulate(s, duration, step, settings=cfg, observe_every=max(1, int(round(0.05 / step))))
-    wall = time.perf_counter() - t0
+def run(snow, duration, step, repeat=1, **settings):
+    """Best of ``repeat`` runs (the machine is shared); states recorded every 20 ms."""
+    best = None
+    for _ in range(repeat):
+        s = sledge(snow)
+        cfg = solver_settings(step, **settings)
+        t0 = time.perf_counter()
+        r = simulate(s, duration, step, settings=cfg, observe_every=max(1, int(round(0.05 / step))),
+                     record_every=max(1, int(round(0.02 / step))))
+        wall = time.perf_counter() - t0
+        best = wall if best is None else min(best, wall)
+    wall = best
     steps = max(r.solver_stats["steps"], 1)
     return {"rt": duration / wall, "cost": wall / duration, "newton": r.solver_stats["newton_iterations"] / steps,
             "jacobians": r.solver_stats["jacobians"] / steps, "heading": s.frame_state()["heading"]}
@@ -64,12 +70,13 @@ def bench_sledge():
     progress("sledge baseline: full Newton, tolerance 1e-8, 1 ms, 0.3 s")
     base = run(ElasticSnow(6.25e6), 0.3, 1e-3, modified_newton=False, newton_tolerance=1e-8, spectral_radius=0.8)
     rows.append(("elastic, full Newton, tol 1e-8, h = 1 ms (0.3 s)", base))
-    for step in (2e-3, 5e-3):
-        progress(f"sledge elastic, modified Newton, h = {step * 1e3:g} ms, 3 s")
-        rows.append((f"elastic, modified Newton, tol 1e-4, h = {step * 1e3:g} ms (3 s)",
-                     run(ElasticSnow(6.25e6), 3.0, step)))
+    for step, tol in ((2e-3, 1e-4), (5e-3, 1e-4), (5e-3, 1e-3)):
+        progress(f"sledge elastic, modified Newton, tolerance {tol:g}, h = {step * 1e3:g} ms, 3 s")
+        rows.append((f"elastic, modified Newton, tol {tol:g}, h = {step * 1e3:g} ms (3 s)",
+                     run(ElasticSnow(6.25e6), 3.0, step, repeat=2, newton_tolerance=tol)))
     progress("sledge hypoplastic, h = 5 ms, 3 s")
-    rows.append(("hypoplastic, modified Newton, tol 1e-4, h = 5 ms (3 s)", run(HypoplasticSnow(6.25e6), 3.0, 5e-3)))
+    rows.append(("hypoplastic, modified Newton, tol 1e-3, h = 5 ms (3 s)",
+                 run(HypoplasticSnow(6.25e6), 3.0, 5e-3, newton_tolerance=1e-3)))
     print(f"\nSledge on two skis of {ELEMENTS} ObjectANCFBeam elements, soft snow, released at 3 m/s on 13 deg")
     print(f"{'configuration':58s} {'x real time':>11s} {'cost/baseline':>13s} {'Newton/step':>11s} "
           f"{'Jac/step':>8s} {'heading(3 s)':>12s}")
@@ -77,9 +84,10 @@ def bench_sledge():
         heading = f"{math.degrees(row['heading']):.3f} deg" if "3 s" in name else ""
         print(f"{name:58s} {row['rt']:11.3f} {row['cost'] / base['cost']:13.3f} {row['newton']:11.2f} "
               f"{row['jacobians']:8.3f} {heading:>12s}")
-    h2, h5 = rows[1][1]["heading"], rows[2][1]["heading"]
-    print(f"heading after 3 s, 5 ms against 2 ms: {math.degrees(h5 - h2):+.4f} deg "
-          f"(of {math.degrees(h2 - math.radians(20.0)):.2f} deg turned)")
+    h2, h5, h5l = rows[1][1]["heading"], rows[2][1]["heading"], rows[3][1]["heading"]
+    print(f"heading after 3 s, 5 ms against 2 ms: {math.degrees(h5 - h2):+.4f} deg; Newton tolerance 1e-3 "
+          f"against 1e-4: {math.degrees(h5l - h5):+.5f} deg (of {math.degrees(h2 - math.radians(20.0)):.2f} deg "
+          f"turned)")
 
 
 def bench_fmu(steps=300, dt=1e-3):

@@ -225,6 +225,9 @@ class SkiComponent(SnowSystemComponent):
             except ValueError as exc:
                 raise StepRejected(f"{self.model_name}: input edge_angle: {exc}") from None
 
+    #: outputs read off the snow (an evaluation of the running surface): computed when first read
+    SNOW_OUTPUTS = ("penetration", "tail_penetration", "contact_area", "max_pressure", "skidding", "lateral_slip")
+
     def _update_outputs(self) -> None:
         m = self.model
         if m is None:
@@ -232,9 +235,7 @@ class SkiComponent(SnowSystemComponent):
         t = float(m.mbs.systemData.GetTime())
         kin = m.binding_kinematics()
         react = m.binding_reactions()
-        obs = m.observe(t)
-        name = m.flex.name
-        radius = obs[f"{name}.edge_radius"]
+        radius = m.carving_radius()
         origin, heading = m.frame.pose(t)
         self.values.update(
             binding_displacement=kin["normal_displacement"], binding_velocity=kin["normal_velocity"],
@@ -242,9 +243,32 @@ class SkiComponent(SnowSystemComponent):
             binding_reaction_lateral=react["force_lateral"], binding_reaction_normal=react["force_normal"],
             binding_torque_edging=react["torque_edging"], binding_torque_pitch=react["torque_pitch"],
             binding_torque_yaw=react["torque_yaw"], ski_edge_angle=kin["edge_angle"],
-            penetration=obs[f"{name}.max_penetration"], tail_penetration=obs[f"{name}.tail_penetration"],
-            contact_area=obs[f"{name}.contact_area"], max_pressure=obs[f"{name}.max_pressure"],
-            skidding=m.skidding(obs),
-            lateral_slip=obs[f"{name}.lateral_slip"],
             turn_radius=float(min(radius, STRAIGHT)) if math.isfinite(radius) else STRAIGHT,
             track_x=float(origin[0]), track_y=float(origin[1]), track_angle=float(heading))
+        self._snow_outputs_stale = True
+
+    def _snow_outputs(self) -> None:
+        m = self.model
+        obs = m.observe(float(m.mbs.systemData.GetTime()))
+        name = m.flex.name
+        self.values.update(
+            penetration=obs[f"{name}.max_penetration"], tail_penetration=obs[f"{name}.tail_penetration"],
+            contact_area=obs[f"{name}.contact_area"], max_pressure=obs[f"{name}.max_pressure"],
+            skidding=m.skidding(obs), lateral_slip=obs[f"{name}.lateral_slip"])
+        self._snow_outputs_stale = False
+
+    def get(self, name: str):
+        value = super().get(name)
+        if name in self.SNOW_OUTPUTS and getattr(self, "_snow_outputs_stale", False):
+            self._snow_outputs()
+            value = self.values[name]
+        return value
+
+    def get_state(self) -> dict:
+        if getattr(self, "_snow_outputs_stale", False):
+            self._snow_outputs()          # the saved values are the outputs of this state
+        return super().get_state()
+
+    def set_state(self, state: dict) -> None:
+        super().set_state(state)
+        self._snow_outputs_stale = False

@@ -20,6 +20,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 COMMAND_MODULES = [
     "sweep",
     "fmu",
+    "dynamics",
 ]
 
 USER_ERRORS = (ValueError, FileNotFoundError, FileExistsError, KeyError)
