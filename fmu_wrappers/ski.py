@@ -112,6 +112,16 @@ class SnowSystemComponent(ExudynComponent):
     keep_accelerations = True
     model = None
 
+    def _start(self, make) -> ExudynSystem:
+        """Build and start the model with ``make()``; its errors become ComponentError naming this FMU."""
+        from exudyn_models.dynamics import SettlingError
+        try:
+            model = make()
+        except (ValueError, SettlingError) as exc:
+            raise ComponentError(f"{self.model_name}: {exc}") from None
+        self.model = model
+        return ExudynSystem(model.SC, model.mbs, solver_settings_for(self.values), {"model": model})
+
     def _history_state(self):
         return self.model.history_state() if self.model is not None else {}
 
@@ -177,7 +187,7 @@ class SkiComponent(SnowSystemComponent):
 
     # -- model ----------------------------------------------------------------------------------
     def _build_system(self) -> ExudynSystem:
-        from exudyn_models.dynamics import DRIVES, EDGE_CONTROLS, DrivenSki, SettlingError
+        from exudyn_models.dynamics import DRIVES, EDGE_CONTROLS, DrivenSki
 
         v = self.values
         ski, snow, friction, guidance = build_snow(v, self.model_name)
@@ -196,16 +206,14 @@ class SkiComponent(SnowSystemComponent):
             raise ComponentError(f"{self.model_name}: parameter speed must be >= 0 m/s, got {v['speed']!r}")
         if not 0.0 <= v["slope_angle"] < math.pi / 2:
             raise ComponentError(f"{self.model_name}: parameter slope_angle must lie in [0, 90) deg")
-        try:
+        def make():
             model = DrivenSki(ski, snow, drive=v["drive"], edge_control=v["edge_control"], speed=v["speed"],
                               slope=v["slope_angle"], track_angle=v["initial_track_angle"],
                               edge_angle=v["initial_edge_angle"], elements=int(v["elements"]),
                               friction=friction, guidance=guidance)
             model.settle(v["initial_normal_force"])
-        except (ValueError, SettlingError) as exc:
-            raise ComponentError(f"{self.model_name}: {exc}") from None
-        self.model = model
-        return ExudynSystem(model.SC, model.mbs, solver_settings_for(v), {"model": model})
+            return model
+        return self._start(make)
 
     def _apply_inputs(self) -> None:
         m, v = self.model, self.values

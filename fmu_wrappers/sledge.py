@@ -18,8 +18,7 @@ import math
 from exudyn.itemInterface import LoadForceVector, MarkerBodyPosition
 
 from .component import ComponentError, input_, output, parameter
-from .exudyn_component import ExudynSystem
-from .ski import STRAIGHT, SnowSystemComponent, build_snow, snow_parameters, solver_settings_for
+from .ski import STRAIGHT, SnowSystemComponent, build_snow, snow_parameters
 
 
 class SledgeComponent(SnowSystemComponent):
@@ -60,7 +59,7 @@ class SledgeComponent(SnowSystemComponent):
     )
 
     def _build_system(self) -> ExudynSystem:
-        from exudyn_models.dynamics import SettlingError, Sledge
+        from exudyn_models.dynamics import Sledge
 
         v = self.values
         ski, snow, friction, guidance = build_snow(v, self.model_name)
@@ -72,7 +71,7 @@ class SledgeComponent(SnowSystemComponent):
             raise ComponentError(f"{self.model_name}: parameter edge_angle must lie in (0, 90) deg")
         if not 0.0 <= v["slope_angle"] < math.pi / 2:
             raise ComponentError(f"{self.model_name}: parameter slope_angle must lie in [0, 90) deg")
-        try:
+        def make():
             model = Sledge(ski, snow, mass=v["mass"], edge_angle=v["edge_angle"], slope=v["slope_angle"],
                            heading=v["initial_track_angle"], track_width=v["track_width"],
                            com_height=v["com_height"], elements=int(v["elements"]), friction=friction,
@@ -82,10 +81,8 @@ class SledgeComponent(SnowSystemComponent):
             model.assemble()
             model.settle()
             model.release(v["initial_speed"])
-        except (ValueError, SettlingError) as exc:
-            raise ComponentError(f"{self.model_name}: {exc}") from None
-        self.model = model
-        return ExudynSystem(model.SC, model.mbs, solver_settings_for(v), {"model": model})
+            return model
+        return self._start(make)
 
     def _apply_inputs(self) -> None:
         self.model.mbs.SetLoadParameter(self._push, "loadVector",

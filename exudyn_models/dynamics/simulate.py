@@ -18,7 +18,6 @@ import sys
 import time as _time
 
 import exudyn as exu
-import numpy as np
 
 from .results import DynamicsResult
 from .snow_system import SnowContactSystem, solver_settings

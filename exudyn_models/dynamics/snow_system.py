@@ -32,7 +32,7 @@ from ..foundation import CoulombFriction, SideGuidance, SnowFoundation, StillSno
 from ..foundation.snow_frame import CROSS_Z
 from ..snow import SnowGroove
 from ..snow.base import SnowLaw
-from .flexible_ski import COORDINATES_PER_NODE, FlexibleSki
+from .flexible_ski import FlexibleSki
 
 
 #: an edge sliding out of its groove faster than this [m/s] skids (observations, skid flags)

@@ -42,7 +42,7 @@ from ..snow.base import SnowLaw
 from .kinematics import PointMaps
 from .snow_frame import StillSnow
 from .traction import CoulombFriction, SideGuidance, TractionTerms, WallState
-from .width import WidthIntegral, contact_segment_integral, fixed_points_integral, strip_centres
+from .width import WidthIntegral, contact_segment_integral, fixed_points_integral
 
 EZ = np.array([0.0, 0.0, 1.0])
 
@@ -252,7 +252,9 @@ class SnowFoundation:
         """The snow's loads for coordinates ``q_abs`` and velocities ``q_t`` at time ``t``.
 
         With ``jacobian`` also the local derivatives (A (n, 6, 9) w.r.t. u, D (n, 6, 6)
-        w.r.t. the velocities of r0 and ry) for :meth:`dynamic_jacobian`.
+        w.r.t. the velocities of r0 and ry) for :meth:`dynamic_jacobian`.  They take the
+        snow's history as fixed within the step: the groove's state sampled at the strips
+        and the wall's anchors (both committed after converged steps only).
         """
         s = self.surface(q_abs, t=t)
         I = s.integral

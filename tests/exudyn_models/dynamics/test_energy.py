@@ -8,8 +8,6 @@ The trapezoidal rule (spectral radius 1) conserves it to O(h^2) per unit time;
 the start step has an O(h) offset of its own (zero initial accelerations, the
 elements' mass matrix is singular: dynamics/flexible_ski.py).
 """
-import math
-
 import numpy as np
 import pytest
 

@@ -4,8 +4,6 @@ References: Coulomb's law (friction = mu times the normal force, against the
 sliding), central finite differences of the force (the analytic Jacobians),
 the wall law written out by hand (elastic k_w delta up to p_ult, one-sided).
 """
-import math
-
 import numpy as np
 import pytest
 from dynamics_cases import dense, driven
