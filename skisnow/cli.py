@@ -27,6 +27,7 @@ COMMAND_MODULES = [
     "dlt",
     "diagnose",
     "demo",
+    "dynamics",
 ]
 
 USER_ERRORS = (ValueError, FileNotFoundError, FileExistsError, KeyError)
