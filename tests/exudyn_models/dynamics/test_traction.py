@@ -39,14 +39,23 @@ def test_dynamic_jacobians_equal_finite_differences():
     t, n, h = 0.01, q.size, 1e-7
     Kq, Kv = (dense(k, n) for k in ski.jacobian_triplets(q, v, t))
     force = lambda q_, v_: ski.foundation.dynamic_force(q_, v_, t) + ski.external_force(q_, v_, t)  # noqa: E731
-    Fq, Fv = np.zeros((n, n)), np.zeros((n, n))
-    for j in range(n):
+
+    def central(step, j, of_velocity):
         e = np.zeros(n)
-        e[j] = h
-        Fq[:, j] = (force(q + e, v) - force(q - e, v)) / (2 * h)
-        Fv[:, j] = (force(q, v + e) - force(q, v - e)) / (2 * h)
-    assert np.max(np.abs(Kq - Fq)) <= 1e-6 * np.max(np.abs(Fq))
-    assert np.max(np.abs(Kv - Fv)) <= 1e-6 * np.max(np.abs(Fv))
+        e[j] = step
+        if of_velocity:
+            return (force(q, v + e) - force(q, v - e)) / (2 * step)
+        return (force(q + e, v) - force(q - e, v)) / (2 * step)
+
+    for K, of_velocity in ((Kq, False), (Kv, True)):
+        F = np.column_stack([central(h, j, of_velocity) for j in range(n)])
+        F2 = np.column_stack([central(2 * h, j, of_velocity) for j in range(n)])
+        scale = np.max(np.abs(F))
+        # a column whose differences disagree between h and 2h straddles a kink of the force
+        # (a contact edge, the wall's yield): the derivative is not defined there
+        smooth = np.max(np.abs(F - F2), axis=0) <= 1e-7 * scale
+        assert smooth.mean() > 0.9
+        assert np.max(np.abs(K - F)[:, smooth]) <= 1e-6 * scale
     both = dense(ski.combined_jacobian(q, v, t, 0.7, -1.3), n)
     assert np.max(np.abs(both - (0.7 * Kq - 1.3 * Kv))) <= 1e-12 * np.max(np.abs(Kq))
 

@@ -68,7 +68,8 @@ def test_the_commit_writes_the_penetration_above_each_node():
     e0, t = -u[:, 2] / n[:, 2] - c, u[:, 5] / n[:, 2]
     base = (u[:, 0:3] + c[:, None] * n)[:, 0:2]
     lat = u[:, 3:5]
-    de0 = np.abs(np.gradient(e0, x)) + 0.03 * np.abs(np.gradient(t, x))     # |de/dx| at |y| <= 3 cm
+    w = f.ski.interpolate("half_width", x)
+    de0 = np.abs(np.gradient(e0, x)) + w * np.abs(np.gradient(t, x))       # |de/dx| anywhere on |y| <= w
     pick = np.random.default_rng(1).choice(X.size, 200, replace=False)
     for k in pick:
         rel = np.array([X[k], Y[k]]) - base
@@ -76,6 +77,7 @@ def test_the_commit_writes_the_penetration_above_each_node():
         along = np.linalg.norm(rel - y[:, None] * lat, axis=1)
         s_ = np.argmin(along)
         e_node = e0[s_] - t[s_] * y[s_]
-        # the commit uses the station of the sample that hit the node: up to half a cell (5 mm)
-        # plus half a station spacing (2.5 mm) away along the ski; across the ski it is exact
-        assert state.e_max[k] == pytest.approx(e_node, abs=7.5e-3 * de0[s_] + 1e-7)
+        # the commit uses the station of the sample that hit the node: up to half a cell diagonal
+        # (7.07 mm, the grid is fixed to the snow, not aligned with the ski) plus half a station
+        # spacing (2.5 mm) away along the ski; across the ski it is exact
+        assert state.e_max[k] == pytest.approx(e_node, abs=(0.5 * math.sqrt(2) * 0.01 + 2.5e-3) * de0[s_] + 1e-7)
