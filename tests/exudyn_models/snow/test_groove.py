@@ -70,6 +70,7 @@ def test_the_commit_writes_the_penetration_above_each_node():
     lat = u[:, 3:5]
     w = f.ski.interpolate("half_width", x)
     de0 = np.abs(np.gradient(e0, x)) + w * np.abs(np.gradient(t, x))       # |de/dx| anywhere on |y| <= w
+    dde0 = np.abs(np.gradient(np.gradient(e0, x), x)) + w * np.abs(np.gradient(np.gradient(t, x), x))
     pick = np.random.default_rng(1).choice(X.size, 200, replace=False)
     for k in pick:
         rel = np.array([X[k], Y[k]]) - base
@@ -77,7 +78,9 @@ def test_the_commit_writes_the_penetration_above_each_node():
         along = np.linalg.norm(rel - y[:, None] * lat, axis=1)
         s_ = np.argmin(along)
         e_node = e0[s_] - t[s_] * y[s_]
-        # the commit uses the station of the sample that hit the node: up to half a cell diagonal
-        # (7.07 mm, the grid is fixed to the snow, not aligned with the ski) plus half a station
-        # spacing (2.5 mm) away along the ski; across the ski it is exact
-        assert state.e_max[k] == pytest.approx(e_node, abs=(0.5 * math.sqrt(2) * 0.01 + 2.5e-3) * de0[s_] + 1e-7)
+        # the commit uses the station of the sample that hit the node: up to half a cell (5 mm)
+        # plus half a station spacing (2.5 mm) away along the ski; across the ski it is exact.
+        # Taylor's bound over that distance d: |e'| d + |e''| d^2 / 2 (the second term matters
+        # where the penetration peaks, under the boot)
+        d = 7.5e-3
+        assert state.e_max[k] == pytest.approx(e_node, abs=de0[s_] * d + 0.5 * dde0[s_] * d ** 2 + 1e-7)
