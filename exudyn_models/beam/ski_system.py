@@ -154,7 +154,7 @@ class SkiSystem:
             return float(np.sum(self.maps.weight * s.integral.F * (s.normal @ n0)))
 
         w, c = self.foundation.w, self.foundation.c
-        top = float(np.max(w * np.sin(self.edge_angle) - c * np.cos(self.edge_angle))) + 1e-6
+        top = float(np.max(w * abs(np.sin(self.edge_angle)) - c * np.cos(self.edge_angle))) + 1e-6
         if target <= 0:
             return self.element.rigid_displacement(x, top, self.edge_angle)
         low = top - 1e-3

@@ -162,13 +162,16 @@ class SnowFoundation:
 
     # -- kinematics and pressure ----------------------------------------------------
     def surface(self, q_abs: np.ndarray, maps: PointMaps | None = None, state=None, t: float = 0.0,
-                half_width: np.ndarray | None = None, camber: np.ndarray | None = None) -> SurfaceState:
+                half_width: np.ndarray | None = None, camber: np.ndarray | None = None,
+                law: SnowLaw | None = None) -> SurfaceState:
         """The running surface at the points of ``maps`` (default: the integration points).
 
         For a law with memory the state at the width strips is ``state``, else
         the groove's state at the strips' snow coordinates at time ``t`` (if the
         foundation has a groove), else the foundation's own per-point state.
+        ``law`` replaces the foundation's current law (a solution read later keeps its own).
         """
+        law = self.law if law is None else law
         maps = self.maps if maps is None else maps
         if maps is self.maps:
             w, c = self.w, self.c
@@ -191,13 +194,13 @@ class SnowFoundation:
         e0 = -u[:, 2] / nz - c
         t_ = u[:, 5] / nz
         strip_e = None
-        if self.law.has_memory:
+        if law.has_memory:
             if state is None:
                 state = (self.groove_state(u, n, w, c, t) if self.groove is not None
-                         else self.law.initial_state((len(maps), self.strips)))
-            integral, strip_e = fixed_points_integral(self.law, e0, t_, w, state, self.strips)
+                         else law.initial_state((len(maps), self.strips)))
+            integral, strip_e = fixed_points_integral(law, e0, t_, w, state, self.strips)
         else:
-            integral = contact_segment_integral(self.law, e0, t_, w, self.width_points)
+            integral = contact_segment_integral(law, e0, t_, w, self.width_points)
         return SurfaceState(u, n, L, e0, t_, w, c, integral, strip_e, state)
 
     def strip_points(self, u: np.ndarray, normal: np.ndarray, w: np.ndarray, c: np.ndarray) -> np.ndarray:

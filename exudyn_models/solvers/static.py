@@ -39,6 +39,22 @@ class StaticSolution:
     stations: int = 401
     width_samples: int = 41
     info: dict = field(default_factory=dict)
+    # what the solve used, kept so that reading the solution later (after the system has been
+    # solved again) still describes this state: the law at this edge angle and the snow's memory
+    law: object = None
+    memory: object = None
+
+    def __post_init__(self):
+        self.q = np.array(self.q, dtype=float)
+        if self.law is None:
+            self.law = self.system.foundation.law
+        if self.memory is None and self.law.has_memory and self.system.foundation.state is not None:
+            self.memory = self.system.foundation.state.copy()
+
+    @property
+    def normal_at_binding(self) -> np.ndarray:
+        """n0 = (0, -sin phi0, cos phi0) of this solution's edge angle."""
+        return np.array([0.0, -np.sin(self.edge_angle), np.cos(self.edge_angle)])
 
     # -- fields along the ski ------------------------------------------------------------
     @property
@@ -52,8 +68,8 @@ class StaticSolution:
     @cached_property
     def surface(self) -> SurfaceState:
         maps = self.system.element.point_maps(self.system.mesh, self.x)
-        state = _nearest_state(self.system, self.x) if self.system.snow.has_memory else None
-        return self.system.foundation.surface(self.q_abs, maps, state)
+        state = self._nearest_memory() if self.law.has_memory else None
+        return self.system.foundation.surface(self.q_abs, maps, state, law=self.law)
 
     @property
     def deflection(self) -> np.ndarray:
@@ -78,17 +94,22 @@ class StaticSolution:
         """Penetration, pressure, contact and the loaded edge (see :class:`RunningSurface`)."""
         s = self.surface
         pressure_of = None
-        if self.system.snow.has_memory:
-            state = _nearest_state(self.system, self.x)
+        if self.law.has_memory:
+            state = self._nearest_memory()
             strips = self.system.foundation.strips
 
             def pressure_of(e):
                 eta = np.linspace(-1.0, 1.0, e.shape[1])
                 j = np.clip(((eta + 1.0) / 2.0 * strips).astype(int), 0, strips - 1)
                 local = state.__class__(**{k: v[:, j] for k, v in vars(state).items()})
-                return self.system.snow.pressure(e, local)[0]
-        return RunningSurface(self.system.ski, self.system.snow, self.x, s.e0, s.t,
+                return self.law.pressure(e, local)[0]
+        return RunningSurface(self.system.ski, self.law, self.x, s.e0, s.t,
                               self.edge_curve()[:, 0:2], self.edge_angle, self.width_samples, pressure_of)
+
+    def _nearest_memory(self):
+        """The snow memory of the integration point nearest to each station."""
+        nearest = np.abs(self.x[:, None] - self.system.maps.x[None, :]).argmin(axis=1)
+        return self.memory.__class__(**{k: v[nearest] for k, v in vars(self.memory).items()})
 
     @property
     def contact_ratio(self) -> float:
@@ -111,16 +132,16 @@ class StaticSolution:
         """
         sysm = self.system
         qa = self.q_abs
-        s = sysm.foundation.surface(qa)
+        s = sysm.foundation.surface(qa, state=self.memory, law=self.law)
         b = _binding_position(sysm, qa)
         W = sysm.maps.weight
         f_snow = (W * s.integral.F)[:, None] * s.normal
         m_snow = (W * s.integral.M)[:, None] * s.normal
         torque = np.cross(s.u[:, 0:3] - b, f_snow).sum(0) + np.cross(s.u[:, 3:6], m_snow).sum(0)
         force = f_snow.sum(0)
-        n0 = sysm.normal_at_binding
+        n0 = self.normal_at_binding
         if sysm.dead_load:
-            fd = -(W * sysm.rho * sysm.g * np.cos(sysm.edge_angle))[:, None] * n0
+            fd = -(W * sysm.rho * sysm.g * np.cos(self.edge_angle))[:, None] * n0
             torque += np.cross(s.u[:, 0:3] - b, fd).sum(0)
             force += fd.sum(0)
         bm = sysm.boot_maps
@@ -141,7 +162,8 @@ class StaticSolution:
     @cached_property
     def snow_force(self) -> np.ndarray:
         """Resultant snow force on the ski [N] (world frame)."""
-        return self.system.foundation.resultant(self.q_abs)[0]
+        s = self.system.foundation.surface(self.q_abs, state=self.memory, law=self.law)
+        return ((self.system.maps.weight * s.integral.F)[:, None] * s.normal).sum(axis=0)
 
     def summary(self) -> dict[str, float]:
         run = self.running
@@ -158,13 +180,6 @@ def _binding_position(system: SkiSystem, q_abs: np.ndarray) -> np.ndarray:
     m = system.element.coordinates_per_node
     node = q_abs.reshape(-1, m)[system.mesh.binding_node]
     return np.array([node[0], 0.0, node[1]]) if system.element.planar else node[0:3].copy()
-
-
-def _nearest_state(system: SkiSystem, x: np.ndarray):
-    """The snow memory of the integration point nearest to each station."""
-    state = system.foundation.state
-    nearest = np.abs(x[:, None] - system.maps.x[None, :]).argmin(axis=1)
-    return state.__class__(**{k: v[nearest] for k, v in vars(state).items()})
 
 
 def solve_static(system: SkiSystem, load: BootLoad, edge_angle: float = 0.0, *,

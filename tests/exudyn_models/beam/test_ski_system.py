@@ -38,6 +38,14 @@ def test_edging_torque_is_the_reaction_of_the_prescribed_edge_angle(system):
     assert 0.5 * 0.032 * 1045 < sol.Mx < 1.0 * 0.0335 * 1045
 
 
+def test_the_other_edge_is_the_mirror_image(system):
+    right = solve_static(system, BootLoad(1045.0), np.radians(45.13))
+    left = solve_static(system, BootLoad(1045.0), -np.radians(45.13))
+    assert left.Mx == pytest.approx(-right.Mx, rel=1e-6)
+    assert left.running.contact_ratio == pytest.approx(right.running.contact_ratio, rel=1e-6)
+    assert left.running.turn_radius().radius == pytest.approx(right.running.turn_radius().radius, rel=1e-6)
+
+
 def test_applied_torque_finds_its_edge_angle(system):
     target = solve_static(system, BootLoad(1500.0), 0.6)
     sol = solve_for_edging_torque(system, BootLoad(1500.0), target.Mx)
