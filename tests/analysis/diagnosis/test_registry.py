@@ -24,7 +24,11 @@ def test_effect_checks_its_null_values_and_starts():
 
 
 def test_the_checkout_entry_points_register_both_domains():
-    names = {ep.name: ep.value for ep in checkout_entry_points("skisnow.experiments", PYPROJECT)}
+    # installed (CI): the package metadata has the entry points; a bare checkout: pyproject.toml
+    from importlib import metadata
+    found = checkout_entry_points("skisnow.experiments", PYPROJECT) or metadata.entry_points(
+        group="skisnow.experiments")
+    names = {ep.name: ep.value for ep in found}
     assert {"turn_track": "analysis.track.experiment",
             "ski_load": "exudyn_models.experiments.ski_load"}.items() <= names.items()
     assert {"turn_track", "ski_load"} <= set(experiment_kinds())
