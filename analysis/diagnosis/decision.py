@@ -39,13 +39,17 @@ def next_step(ranking: Ranking) -> Step:
         return Step(None, "no applicable effect could be fitted")
     best = ranking.rows[0]
     if not ranking.significant(best):
+        if best.effect.constrains:
+            return Step(None, f"no effect is significant: the best, the restriction {best.id}, has p = "
+                              f"{best.p_value:.3g} (needs >= {ranking.alpha:.3g}) and ΔAIC = {best.delta_aic:.1f} "
+                              "(needs < -10)")
         return Step(None, f"no effect is significant: the best, {best.id}, has p = {best.p_value:.3g} "
                           f"(needs < {ranking.threshold:.3g}) and ΔAIC = {best.delta_aic:.1f}")
     if best.confounded:
         hint = f"; what would pin it down: {best.effect.distinguish}" if best.effect.distinguish else ""
         return Step(None, f"{best.id} is significant (p = {best.p_value:.3g}) but confounded: "
                           + "; ".join(best.confounded) + hint, confounded=True)
-    return Step(best.id, f"{best.id}: p = {best.p_value:.3g} ({best.p_method}), ΔAIC = {best.delta_aic:.1f}, "
+    return Step(best.id, f"{best.label}: p = {best.p_value:.3g} ({best.p_method}), ΔAIC = {best.delta_aic:.1f}, "
                          f"rms {ranking.current.rms:.4g} -> {best.rms:.4g}")
 
 

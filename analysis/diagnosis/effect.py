@@ -18,7 +18,19 @@ code; the effect object only carries what the diagnosis needs to know about it:
 - ``starts``: further start values of the parameters (one tuple per start, in
   the order of ``parameters``): effect fits have local minima;
 - ``distinguish``: what measurement tells this effect apart from look-alikes
-  (reported when two effects explain the same residuals).
+  (reported when two effects explain the same residuals);
+- ``undefined_at_null``: parameters that mean nothing when the effect is off (the
+  critical speed of a drag crisis whose drop is 0).  The likelihood ratio is then
+  a maximum over them and neither chi-square nor the mixture holds (Davies 1987):
+  its p-value comes from a parametric bootstrap (see :mod:`.nuisance`);
+- ``constrains``: the effect *restricts* the current model instead of extending it
+  (DLT parameters smoothed over time have fewer effective parameters than one
+  calibration per frame).  It is judged by ΔAIC and by the reversed
+  likelihood-ratio test of the restriction (see :mod:`.ranking`).
+
+Parameters may be indexed per series or camera: an estimate ``k1[cam1]`` belongs
+to the effect parameter ``k1`` (one copy per camera, each counted by AIC and by
+the likelihood-ratio test).
 
 How an effect changes a model is up to the domain: each domain defines a
 subclass with the hook its model calls (a friction law, a drag law, a camera
@@ -46,6 +58,8 @@ class Effect:
     null_values: tuple[float, ...] = ()
     starts: tuple[tuple[float, ...], ...] = ()
     distinguish: str = ""
+    undefined_at_null: tuple[str, ...] = ()
+    constrains: bool = False
 
     def __post_init__(self):
         if not isinstance(self.id, str) or not self.id.strip():
@@ -58,6 +72,9 @@ class Effect:
         for start in self.starts:
             if len(start) != k:
                 raise ValueError(f"effect '{self.id}': a start has {len(start)} value(s) for {k} parameter(s)")
+        unknown = set(self.undefined_at_null) - {p.name for p in self.parameters}
+        if unknown:
+            raise ValueError(f"effect '{self.id}': undefined_at_null names {sorted(unknown)}, not its parameters")
         for p, v in zip(self.parameters, self.null_values):
             if not p.lower <= v <= p.upper:
                 raise ValueError(f"effect '{self.id}': null value {v} of {p.name} outside [{p.lower}, {p.upper}]")
@@ -73,6 +90,11 @@ class Effect:
     def null(self) -> dict[str, float]:
         """Parameter values at which the effect is off ({} when not declared)."""
         return dict(zip(self.parameter_names, self.null_values))
+
+    def owns(self, name: str) -> bool:
+        """Is ``name`` one of the effect's parameters, or an indexed copy of one (``k1[cam1]``)?"""
+        base = name.split("[", 1)[0]
+        return base in self.parameter_names and (base == name or name.endswith("]"))
 
     def on_bound(self) -> dict[str, bool]:
         """For each parameter: does its null value lie on one of its bounds?"""

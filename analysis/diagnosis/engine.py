@@ -92,7 +92,7 @@ def _ladder(experiment, added_by_user, pool, flagged, *, auto, max_effects, rank
     for e in added_by_user:
         say(f"adding {e.id} (asked for)")
         current_effects = current_effects + [e]
-        model = evaluate_model(experiment, current_effects, starts=effect_starts(rungs[-1].model, e),
+        model = evaluate_model(experiment, current_effects, starts=effect_starts(rungs[-1].model, e, experiment),
                                weights=weights, **options)
         rungs.append(Rung(model=model, added=e.id, how="user", effects=list(current_effects)))
 

@@ -29,6 +29,9 @@ and may implement:
   the model at ``values`` plus ``noise`` (a residual-space vector): the
   parametric bootstrap needs it;
 - ``applicable(effect)``: why an effect cannot be applied to this case (None if it can);
+- ``effect_starts(effect)``: start values of an effect's parameters that depend on
+  the data (a critical speed inside the speeds a run covers); default the
+  effect's own starts;
 - ``plot_data(fig, fits)``: measured data with the model curves of several fits;
 - ``checks(values, effects)``: measured quantities the model does not fit but
   predicts (the edging torque of a ski), as rows for the report.
@@ -36,7 +39,13 @@ and may implement:
 ``fit(effects, start=..., starts=..., fixed=..., weights=...)`` is provided: a
 least-squares fit in the space of the measured quantity (never on differentiated
 data) returning a :class:`~analysis.fitting.FitResult`.  A domain with its own
-solver may override it with the same signature and return value.
+solver may override it with the same signature and return value; its result may
+count parameters it does not list in ``extra["n_parameters"]`` (one DLT per frame,
+a smoothing's effective degrees of freedom), name a discrete choice it made in
+``extra["choices"]`` ({effect id: "G17"}) and the number of alternatives it chose
+from in ``extra["alternatives"]`` ({effect id: 50}: the likelihood ratio is then a
+maximum over them, its p-value is Bonferroni-corrected), and leave ``jacobian``
+None (the engine then keeps its intervals and skips leave-one-out).
 """
 from __future__ import annotations
 
@@ -63,6 +72,8 @@ class Experiment:
     max_nfev: int | None = None
     #: tolerances of scipy's least_squares (relative change of cost, step, gradient)
     tolerance: float = 1e-10
+    #: scipy's least_squares method for the provided fit (None: trf with bounds)
+    method: str | None = None
 
     def __init__(self, *, sigma: float | None = None, title: str = "", source: str = ""):
         if sigma is not None and not (isinstance(sigma, (int, float)) and math.isfinite(sigma) and sigma > 0):
@@ -110,6 +121,10 @@ class Experiment:
             return (f"effect '{effect.id}' names {self.kind} but is a {type(effect).__name__}, not a "
                     f"{self.effect_class.__name__}: it has no hook the {self.kind} model can call")
         return None
+
+    def effect_starts(self, effect: Effect) -> list[dict[str, float]]:
+        """Start values of ``effect``'s parameters for this data (default: its declared starts)."""
+        return effect.start_dicts()
 
     def plot_data(self, fig, fits: Sequence[Any]) -> bool:
         """Draw the measured data with the models of ``fits`` into ``fig``; False if not provided."""
@@ -218,7 +233,7 @@ class Experiment:
         starts = [{k: v for k, v in s.items() if k in names} for s in starts]
         tol = self.tolerance
         result = fit_least_squares(fun, free, jacobian=jac, sigma=self.sigma, starts=starts, typical=typical,
-                                   max_nfev=self.max_nfev, ftol=tol, xtol=tol, gtol=tol)
+                                   max_nfev=self.max_nfev, ftol=tol, xtol=tol, gtol=tol, method=self.method)
         result.extra["values"] = {**fixed, **result.values}
         result.extra["effects"] = [e.id for e in effects]
         return result

@@ -52,8 +52,15 @@ class ModelFit:
         return int(self.mask.sum())
 
     @property
-    def k(self) -> int:
-        return len(self.fit.parameters)
+    def k(self) -> float:
+        """Fitted parameters: those listed, or the solver's own count (``extra["n_parameters"]``,
+        possibly effective degrees of freedom)."""
+        return fitted_parameters(self.fit)
+
+    @property
+    def choices(self) -> dict[str, str]:
+        """Discrete choices of the fit by effect id (the control point an effect names)."""
+        return dict(self.fit.extra.get("choices", {}))
 
     @property
     def rms(self) -> float:
@@ -83,7 +90,9 @@ class ModelFit:
 
     @property
     def label(self) -> str:
-        return "base" if not self.effects else "base + " + " + ".join(self.effects)
+        choices = self.choices
+        names = [f"{e}({choices[e]})" if e in choices else e for e in self.effects]
+        return "base" if not self.effects else "base + " + " + ".join(names)
 
     def global_estimates(self) -> dict[str, Estimate]:
         """Estimates of the parameters that are not local to one series."""
@@ -93,7 +102,16 @@ class ModelFit:
         return {k: _estimate_json(v) for k, v in self.global_estimates().items()}
 
     def to_json(self) -> dict:
-        return {"effects": list(self.effects), "rms": _clean(self.rms), "parameters": self.parameters_json()}
+        out = {"effects": list(self.effects), "rms": _clean(self.rms), "parameters": self.parameters_json()}
+        if self.choices:
+            out["choices"] = self.choices
+        return out
+
+
+def fitted_parameters(fit: FitResult) -> float:
+    """The number of fitted parameters of ``fit`` (its own count when it gives one)."""
+    k = fit.extra.get("n_parameters")
+    return len(fit.parameters) if k is None else float(k)
 
 
 def _clean(x):
@@ -133,7 +151,7 @@ def evaluate_model(experiment, effects: Sequence[Effect], *, starts: Sequence[Ma
     best = min(fits, key=lambda f: f.rss)
     notes = [n for n in best.notes if not n.startswith("starts disagree")]
     rss = [f.rss for f in fits]
-    sigma = experiment.sigma or math.sqrt(best.rss / max(best.n - best.k, 1))
+    sigma = experiment.sigma or math.sqrt(best.rss / max(best.n - fitted_parameters(best), 1))
     if len(rss) > 1 and (max(rss) - min(rss)) / sigma ** 2 > START_TOLERANCE:
         notes.append("starts disagree: rms " + ", ".join(f"{r['rms']:.4g}" for r in runs if r["rms"] is not None)
                      + f" from {len(fits)} starts (misfits differ by "
@@ -156,7 +174,7 @@ def evaluate_model(experiment, effects: Sequence[Effect], *, starts: Sequence[Ma
     estimates = noise_aware_estimates(best, groups, mask, noise, bounds)
     loo = loo_rms(best.jacobian, residuals, groups, mask, [n in local for n in best.names],
                   [local.get(n) for n in best.names])
-    report = whiteness(residuals, groups, k=len(best.parameters), noise=noise, mask=mask, alpha=alpha)
+    report = whiteness(residuals, groups, k=fitted_parameters(best), noise=noise, mask=mask, alpha=alpha)
     return ModelFit(effects=ids, fit=best, values=values, residuals=residuals, mask=mask, noise=noise,
                     estimates=estimates, local=local, loo_rms=loo, whiteness=report, starts=runs, notes=notes,
                     seconds=time.perf_counter() - t0, effect_objects=effects)
@@ -228,12 +246,21 @@ def loo_rms(J: np.ndarray | None, r: np.ndarray, groups: np.ndarray, mask: np.nd
     global ones come from the other series.  With the local columns projected out
     of each series (M_g = I - B_g B_g^+) the deleted residuals of series g are
     (I - H_gg)^-1 M_g r_g, H_gg = A_g (A'A)^-1 A_g' (the classical group-deletion
-    formula, exact for a linear model).
+    formula, exact for a linear model).  An experiment of one series (the photocells of one
+    run) has no series to leave out: then each component is left out in turn (PRESS,
+    r_i / (1 - h_ii)).
     """
     if J is None:
         return None
     J = np.asarray(J, dtype=float)
     r = np.asarray(r, dtype=float)
+    parts = series(groups, mask)
+    if len(parts) == 1 and not any(is_local):
+        ix = parts[0]
+        q, _ = np.linalg.qr(J[ix]) if J.shape[1] else (np.zeros((ix.size, 0)), None)
+        h = np.sum(q * q, axis=1)
+        e = r[ix] / np.clip(1.0 - h, 1e-9, None)
+        return math.sqrt(float(e @ e) / ix.size) if ix.size else None
     glob = [j for j in range(J.shape[1]) if not is_local[j]]
     reduced = []
     for ix in series(groups, mask):

@@ -19,6 +19,26 @@ at the effect's further starts); disagreeing starts are reported.  Scores:
   under the null);
 - the leave-one-series-out prediction error (linearized, :func:`.model_fit.loo_rms`).
 
+Three kinds of effect need other p-values:
+
+- parameters *undefined under the null* (``Effect.undefined_at_null``: the
+  critical speed of a drag crisis whose drop is 0): LR is a maximum over them
+  (Davies 1987) and the mixture is only a lower bound of p; the p-value comes
+  from the parametric bootstrap of the linearized model over a grid of the
+  undefined parameters (:mod:`.nuisance`), or from the full bootstrap when asked;
+- a *discrete choice* (the control point an effect names, ``extra["alternatives"]``
+  of the fit): LR is a maximum over the alternatives; the p-value is the mixture's
+  times their number (Bonferroni, conservative);
+- a *restriction* (``Effect.constrains``: DLT parameters smoothed over time, fewer
+  effective parameters than the current model): LR = 2 (l_current - l_restricted)
+  is the reversed test, chi-square with the number of parameters saved, and its p
+  is large when the data agree with the restriction.  A restriction is decisive
+  when the data do not reject it (p >= alpha) and it lowers AIC by more than
+  CONSTRAINT_AIC (Burnham and Anderson: no support left for the larger model).
+
+Indexed copies of an effect parameter (``k1[cam1]``, ``k1[cam2]``) are counted by
+the number of parameters the effect added.
+
 Not "found" but *confounded*: an effect whose parameter has a flat profile
 likelihood or is not identifiable, or trades off against another parameter
 (|correlation| >= TRADE_OFF); and pairs of effects whose ΔAIC lie within
@@ -37,6 +57,7 @@ from scipy import stats
 
 from .effect import Effect
 from .model_fit import ModelFit, ModelFitError, evaluate_model
+from .nuisance import nuisance_p_value
 from .whiteness import draw_noise, fit_noise
 
 TRADE_OFF = 0.99          # |correlation| of an effect parameter with another one: confounded
@@ -46,6 +67,7 @@ CONFOUND_COSINE = 0.9
 PROFILE_POINTS = 6
 PROFILE_WALD = 6.0        # profiles are computed when |value - null| / stderr is below this (or stderr is inf)
 PROFILE_LIMIT = stats.chi2.ppf(0.95, 1)   # 3.84
+CONSTRAINT_AIC = 10.0     # a restriction must lower AIC by more than this to be added
 
 
 def mixture_p_value(lr: float, k_interior: int, k_boundary: int) -> float:
@@ -116,13 +138,25 @@ class EffectScore:
 
     @property
     def parameters(self):
-        return {k: v for k, v in self.model.estimates.items() if k in self.effect.parameter_names}
+        return {k: v for k, v in self.model.estimates.items() if self.effect.owns(k)}
+
+    @property
+    def choice(self) -> str | None:
+        """What the effect names (a control point id), when its fit made a discrete choice."""
+        return self.model.choices.get(self.id)
+
+    @property
+    def label(self) -> str:
+        return self.id if self.choice is None else f"{self.id}({self.choice})"
 
     def to_json(self) -> dict:
         from .model_fit import _clean, _estimate_json
-        return {"effect": self.id, "rms": _clean(self.rms), "delta_aic": _clean(self.delta_aic),
-                "p_value": _clean(self.p_value),
-                "parameters": {k: _estimate_json(v) for k, v in self.parameters.items()},
+        out = {"effect": self.id, "rms": _clean(self.rms), "delta_aic": _clean(self.delta_aic),
+               "p_value": _clean(self.p_value),
+               "parameters": {k: _estimate_json(v) for k, v in self.parameters.items()}}
+        if self.choice is not None:
+            out["choice"] = self.choice
+        return {**out,
                 "delta_bic": _clean(self.delta_bic), "lr_statistic": _clean(self.lr),
                 "p_value_method": self.p_method, "loo_rms": _clean(self.model.loo_rms),
                 "consistent_with_noise": self.model.consistent, "confounded": list(self.confounded),
@@ -169,6 +203,8 @@ class Ranking:
         return self.alpha / max(len(self.rows), 1)
 
     def significant(self, row: EffectScore) -> bool:
+        if row.effect.constrains:   # a restriction the data do not reject and AIC clearly prefers
+            return row.p_value >= self.alpha and row.delta_aic < -CONSTRAINT_AIC
         return row.p_value < self.threshold and row.delta_aic < 0
 
     def __getitem__(self, i):
@@ -195,21 +231,53 @@ class Ranking:
         return ranking_html(self, self.sigma)
 
 
-def effect_starts(current: ModelFit, effect: Effect) -> list[dict]:
+def effect_starts(current: ModelFit, effect: Effect, experiment=None) -> list[dict]:
     """Starts of an effect fit: the current fit's values with the effect's parameters at each of
-    their declared starts."""
-    return [{**current.values, **s} for s in effect.start_dicts()]
+    their starts (``experiment.effect_starts``: starts that depend on the data)."""
+    starts = experiment.effect_starts(effect) if experiment is not None else effect.start_dicts()
+    return [{**current.values, **s} for s in starts]
+
+
+def copies(current: ModelFit, model: ModelFit, effect: Effect) -> int:
+    """How many copies of the effect's parameters the fit added (one per camera for ``k1[cam]``)."""
+    k = len(effect.parameters)
+    added = model.k - current.k
+    if k == 0 or added <= k:
+        return 1
+    m = added / k
+    return int(round(m)) if abs(m - round(m)) < 1e-9 else 1
 
 
 def score(current: ModelFit, model: ModelFit, effect: Effect, chain: Sequence[Effect] = ()) -> EffectScore:
+    if effect.constrains:
+        return _score_restriction(current, model, effect, chain)
     lr = lr_statistic(current, model)
-    bound = effect.on_bound()
+    m = copies(current, model, effect)
+    undefined = set(effect.undefined_at_null)
     if effect.null_values:
-        kb = sum(bound.values())
-        ki = len(effect.parameters) - kb
+        bound = {k: v for k, v in effect.on_bound().items() if k not in undefined}
+        kb = sum(bound.values()) * m
+        ki = len(bound) * m - kb
         p, how = mixture_p_value(lr, ki, kb), ("chi-bar-squared mixture" if kb else "chi-square")
     else:
-        p, how = mixture_p_value(lr, len(effect.parameters), 0), "chi-square (null values not declared)"
+        p, how = mixture_p_value(lr, len(effect.parameters) * m, 0), "chi-square (null values not declared)"
+    if undefined:
+        how += f" (a lower bound: {', '.join(sorted(undefined))} undefined under the null)"
+    alternatives = int(model.fit.extra.get("alternatives", {}).get(effect.id, 1))
+    if alternatives > 1:
+        p, how = min(1.0, alternatives * p), how + f", Bonferroni over {alternatives} alternatives"
+    return EffectScore(effect=effect, model=model, delta_rms=model.rms - current.rms,
+                       delta_aic=model.aic - current.aic, delta_bic=model.bic - current.bic,
+                       lr=lr, p_value=p, p_method=how, chain=list(chain))
+
+
+def _score_restriction(current: ModelFit, model: ModelFit, effect: Effect, chain) -> EffectScore:
+    """A restriction: LR = 2 (l_current - l_restricted), chi-square with the parameters saved."""
+    lr = max(0.0, 2.0 * (current.loglik - model.loglik))
+    saved = current.k - model.k
+    p = float(stats.chi2.sf(lr, saved)) if saved > 0 else 1.0
+    how = (f"reversed likelihood-ratio test of the restriction ({saved:.1f} parameters fewer; a large p: "
+           "the data agree with it)")
     return EffectScore(effect=effect, model=model, delta_rms=model.rms - current.rms,
                        delta_aic=model.aic - current.aic, delta_bic=model.bic - current.bic,
                        lr=lr, p_value=p, p_method=how, chain=list(chain))
@@ -223,9 +291,7 @@ def trade_offs(row: EffectScore) -> None:
         return
     corr = fit.correlation
     local = row.model.local
-    for name in row.effect.parameter_names:
-        if name not in names:
-            continue
+    for name in [n for n in names if row.effect.owns(n)]:
         i = names.index(name)
         est = row.model.estimates.get(name)
         if est is not None and not est.identifiable:
@@ -298,7 +364,7 @@ def rank_effects(experiment, current: ModelFit, current_effects: Sequence[Effect
         say(f"fitting {current.label} + {effect.id} ({i + 1}/{len(candidates)})")
         chain = list(current_effects) + [effect]
         try:
-            model = evaluate_model(experiment, chain, starts=effect_starts(current, effect), weights=weights,
+            model = evaluate_model(experiment, chain, starts=effect_starts(current, effect, experiment), weights=weights,
                                    correlated=correlated, alpha=alpha)
         except ModelFitError as exc:
             skipped.append(Skipped(effect.id, str(exc), "failed"))
@@ -316,6 +382,9 @@ def rank_effects(experiment, current: ModelFit, current_effects: Sequence[Effect
     if p_value == "bootstrap" and experiment.can_simulate:
         rng = np.random.default_rng(seed)
         for row in rows:
+            if row.effect.constrains:
+                row.notes.append("a restriction: its reversed likelihood-ratio test is not bootstrapped")
+                continue
             say(f"bootstrap of the likelihood-ratio test for {row.id} ({bootstrap} draws)")
             p, draws = bootstrap_p_value(experiment, current, list(current_effects), row.effect, row.lr,
                                          n=bootstrap, rng=rng, correlated=correlated)
@@ -324,6 +393,13 @@ def rank_effects(experiment, current: ModelFit, current_effects: Sequence[Effect
     elif p_value == "bootstrap":
         for row in rows:
             row.notes.append(f"{type(experiment).__name__} cannot simulate data: {row.p_method} p-value")
+    if p_value != "bootstrap" or not experiment.can_simulate:
+        rng = np.random.default_rng(seed)
+        for row in rows:
+            if row.effect.undefined_at_null and not row.effect.constrains:
+                say(f"p-value of {row.id}: linearized parametric bootstrap over "
+                    f"{', '.join(row.effect.undefined_at_null)}")
+                nuisance_p_value(experiment, current, row, list(current_effects), rng=rng)
 
     # profiles decide "found or confounded": needed for a significant best effect (or all, if asked)
     best = [r for r in rows[:1] if ranking.significant(r)]
@@ -358,7 +434,7 @@ def _needs_profile(row: EffectScore, name: str) -> bool:
 
 def confounded_pairs(ranking: Ranking) -> list[ConfoundedPair]:
     """Significant effects within CONFOUND_AIC of each other that change the residuals alike."""
-    rows = [r for r in ranking.rows if ranking.significant(r)]
+    rows = [r for r in ranking.rows if ranking.significant(r) and not r.effect.constrains]
     base = ranking.current.residuals
     mask = ranking.current.mask
     out = []
@@ -408,7 +484,7 @@ def bootstrap_p_value(experiment, current: ModelFit, current_effects: Sequence[E
         sim = experiment.simulate(current.values, list(current_effects), noise)
         try:
             null = evaluate_model(sim, list(current_effects), starts=[current.values], correlated=correlated)
-            alt = evaluate_model(sim, list(current_effects) + [effect], starts=effect_starts(null, effect),
+            alt = evaluate_model(sim, list(current_effects) + [effect], starts=effect_starts(null, effect, sim),
                                  correlated=correlated)
         except Exception:
             continue

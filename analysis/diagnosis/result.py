@@ -176,7 +176,9 @@ class Diagnosis:
             failed = ", ".join(self.final.whiteness.failed()) or "tests"
             return (f"unexplained: structure remains in the residuals{extra} that no library effect removes "
                     f"(rms {self.final.rms:.4g} {unit}, noise {self.noise_rms:.4g} {unit}; failed: {failed})")
-        return (f"missing effect: {self.verdict}; error {self.base.rms:.4g} -> {self.final.rms:.4g} {unit} "
+        choice = self.final.choices.get(self.verdict)
+        named = f"{self.verdict} ({choice})" if choice else self.verdict
+        return (f"missing effect: {named}; error {self.base.rms:.4g} -> {self.final.rms:.4g} {unit} "
                 f"(noise {self.noise_rms:.4g} {unit}); the residuals are now consistent with noise")
 
     def summary(self) -> str:

@@ -41,7 +41,7 @@ def ranking_rows(ranking, sigma):
     for r in ranking.rows:
         params = "; ".join(estimate_text(k, v) for k, v in r.parameters.items())
         mark = "*" if ranking.significant(r) else " "
-        rows.append([f"{mark}{r.id}", fmt(r.rms), ratio(r.rms, sigma), f"{r.delta_aic:.1f}", f"{r.delta_bic:.1f}",
+        rows.append([f"{mark}{r.label}", fmt(r.rms), ratio(r.rms, sigma), f"{r.delta_aic:.1f}", f"{r.delta_bic:.1f}",
                      fmt_p(r.p_value), fmt(r.model.loo_rms), params])
     return rows
 
@@ -52,7 +52,9 @@ RANKING_HEADER = ["effect", "rms", "x noise", "dAIC", "dBIC", "p-value", "LOO rm
 def ranking_table(ranking, sigma=None) -> str:
     text = [_grid(RANKING_HEADER, ranking_rows(ranking, sigma))]
     text.append(f"(* significant: p < {ranking.threshold:.2g} = alpha / {max(len(ranking.rows), 1)} "
-                "and dAIC < 0)")
+                "and dAIC < 0" + ("; a restriction: p >= alpha and dAIC < -10" if any(r.effect.constrains
+                                                                                     for r in ranking.rows) else "")
+                + ")")
     for r in ranking.rows:
         for note in r.confounded:
             text.append(f"  {r.id}: confounded: {note}")

@@ -12,7 +12,9 @@ Layers, each one job:
 - ``experiments``: straight runs (photocell times), traverses (positions) and
   3-D paths; residuals in the units of the measurement and the fit;
 - ``effects``: the effect ids of shared/CASES.md (velocity_friction,
-  reynolds_drag, load_friction), registered with ``analysis.diagnosis``;
+  reynolds_drag, load_friction);
+- ``diagnosis``: the straight_run and traverse experiments of ``analysis.diagnosis``
+  (registered with it, with the effects, through the ``skisnow.experiments`` entry points);
 - ``synthetic``: case generators; ``coverage``: Monte-Carlo interval coverage;
   ``plot``: measured vs fitted and residuals.
 
@@ -24,17 +26,11 @@ Quick use::
     fit = exp.fit()                                  # mu, cda, v0 with intervals
     better = exp.fit(effects=["velocity_friction"], start=fit)
 """
-from ..diagnosis import register_experiment
-from . import effects
 from .effects import EFFECTS, PointMassEffect
 from .experiments import PathRun, PointMassExperiment, PointMassFit, StraightRun, Traverse, experiment_from_case
 from .geometry import GridSurface, InclinedPlane, Profile, QuadraticSurface, Track3D, closed_form
 from .model import PointMassModel
 from .solvers import (LeftSurfaceError, ModelDomainError, NotReachedError, solve_dae, solve_ode)
-
-effects.register()
-register_experiment("straight_run", StraightRun.from_case)
-register_experiment("traverse", Traverse.from_case)
 
 __all__ = ["EFFECTS", "GridSurface", "InclinedPlane", "LeftSurfaceError", "ModelDomainError", "NotReachedError",
            "PathRun", "PointMassEffect", "PointMassExperiment", "PointMassFit", "PointMassModel", "Profile",

@@ -3,17 +3,23 @@
 Each effect names the submodel slot it changes and the law it puts there; the
 model with and without it share all code (:func:`resolve_submodels`).
 
-- ``velocity_friction``: mu -> mu + mu1 v (Eq. 2.3); signature: speed.
-- ``reynolds_drag``: the drag area falls by a fitted fraction around a fitted
-  critical speed, a smooth drag crisis (Eq. 2.9/2.10); signature: speed.
-- ``load_friction``: friction force mu N (N/N0)^(n-1), n fitted; signature: normal force.
+- ``velocity_friction``: mu -> mu + mu1 v (Eq. 2.3); off at mu1 = 0; signature: speed.
+- ``reynolds_drag``: the drag area falls by a fitted fraction f around a fitted
+  critical speed, a smooth drag crisis (Eq. 2.9/2.10); off at f = 0, where the
+  critical speed means nothing (its p-value comes from the bootstrap); signature: speed.
+- ``load_friction``: friction force mu N (N/N0)^(n-1), n fitted; off at n = 1;
+  signature: normal force.
+
+A user's effect is a :class:`PointMassEffect` whose :meth:`~PointMassEffect.laws`
+returns the friction and drag laws with the effect in them (a new drag model in
+a few lines: wrap the drag law it is given).
 """
 from __future__ import annotations
 
 from dataclasses import dataclass
 from typing import Sequence
 
-from ..diagnosis import Effect, register_effect
+from ..diagnosis import Effect
 from .forces import (CrisisDrag, DragLaw, FrictionLaw, LoadFriction, VelocityFriction, make_drag,
                      make_friction)
 
@@ -27,6 +33,11 @@ class PointMassEffect(Effect):
     slot: str = ""
     law: str = ""
 
+    def laws(self, friction: FrictionLaw, drag: DragLaw) -> tuple[FrictionLaw, DragLaw]:
+        """The friction and drag laws with this effect added (the hook of a user's effect;
+        the built-in effects are resolved by id in :func:`resolve_submodels`)."""
+        raise NotImplementedError(f"effect '{self.id}' has no laws()")
+
 
 def _extra(law_parameters, base_parameters):
     names = {p.name for p in base_parameters}
@@ -36,40 +47,50 @@ def _extra(law_parameters, base_parameters):
 VELOCITY_FRICTION = PointMassEffect(
     id="velocity_friction", experiments=EXPERIMENTS, slot="friction", law="velocity",
     parameters=_extra(VelocityFriction().parameters, make_friction("constant").parameters),
-    signature="speed",
+    null_values=(0.0,), starts=((-1e-3,), (1e-3,)), signature="speed",
     explanation="Snow friction that grows (or falls) linearly with speed, F = (mu + mu1 v) N "
-                "(seed Eq. 2.3): melt-water lubrication changes with speed.",
-    excludes=())
+                "(seed Eq. 2.3): melt-water lubrication changes with speed.  Off at mu1 = 0.",
+    distinguish="a run over another speed range at a similar load (a traverse, where the normal force "
+                "is constant), or runs at several speeds on the same slope")
 REYNOLDS_DRAG = PointMassEffect(
     id="reynolds_drag", experiments=EXPERIMENTS, slot="drag", law="crisis",
     parameters=_extra(CrisisDrag().parameters, make_drag("constant").parameters),
+    null_values=(0.0, 10.0), starts=((0.3, 6.0), (0.3, 14.0)), undefined_at_null=("v_crit",),
     signature="speed",
     explanation="The drag area falls by a fraction f around a critical speed (drag crisis of the "
                 "body's cylinders at Re about 2-4e5; Roberts' steps Eq. 2.10, Schenau's k1(v) Eq. 2.9), "
-                "modelled as CdA (1 - f S((v - v_crit)/w)).")
+                "modelled as CdA (1 - f S((v - v_crit)/w)), S the logistic step, w = 1 m/s.  Off at f = 0, "
+                "where v_crit means nothing: its p-value comes from a parametric bootstrap.",
+    distinguish="a run that stays long below and long above the critical speed, or a wind-tunnel "
+                "measurement of the drag area against speed")
 LOAD_FRICTION = PointMassEffect(
     id="load_friction", experiments=EXPERIMENTS, slot="friction", law="load",
     parameters=_extra(LoadFriction().parameters, make_friction("constant").parameters),
-    signature="normal_force",
+    null_values=(1.0,), starts=((0.6,), (1.6,)), signature="normal_force",
     explanation="Friction not proportional to the load, F = mu N (N/N0)^(n-1) with N0 = m g: "
                 "the contact area and melt water do not scale with N (seed Sec. 2.3: 'the "
-                "dependence assumed in Eq 2.3 for the load is doubtful').")
+                "dependence assumed in Eq 2.3 for the load is doubtful').  Off at n = 1.",
+    distinguish="a profile where speed and normal force do not rise together (a compression or a crest "
+                "passed at speed, where N peaks while the speed keeps rising)")
 
 EFFECTS = {e.id: e for e in (VELOCITY_FRICTION, REYNOLDS_DRAG, LOAD_FRICTION)}
 
 
-def register() -> None:
-    for effect in EFFECTS.values():
-        register_effect(effect, replace=True)
+def effect_id(effect) -> str:
+    return effect.id if isinstance(effect, Effect) else str(effect)
 
 
-def resolve_submodels(friction, drag, effects: Sequence[str]) -> tuple[FrictionLaw, DragLaw]:
-    """The friction and drag laws for the options plus the effect ids (applied in order)."""
-    unknown = [e for e in effects if e not in EFFECTS]
+def resolve_submodels(friction, drag, effects: Sequence) -> tuple[FrictionLaw, DragLaw]:
+    """The friction and drag laws for the options plus the effects (ids or :class:`PointMassEffect`
+    objects; built-in effects by id, a user's through its :meth:`~PointMassEffect.laws`, in order)."""
+    ids = [effect_id(e) for e in effects]
+    own = [e for e in effects if isinstance(e, PointMassEffect) and e.id not in EFFECTS]
+    unknown = [i for i in ids if i not in EFFECTS and i not in {e.id for e in own}]
     if unknown:
         raise ValueError(f"unknown effect(s) {unknown} for a point-mass model; known: {sorted(EFFECTS)}")
-    if len(set(effects)) != len(effects):
-        raise ValueError(f"effect listed twice: {list(effects)}")
+    if len(set(ids)) != len(ids):
+        raise ValueError(f"effect listed twice: {ids}")
+    effects = [i for i in ids if i in EFFECTS]
     friction_names = [e for e in effects if EFFECTS[e].slot == "friction"]
     drag_names = [e for e in effects if EFFECTS[e].slot == "drag"]
     if isinstance(friction, FrictionLaw):
@@ -88,4 +109,6 @@ def resolve_submodels(friction, drag, effects: Sequence[str]) -> tuple[FrictionL
     drag_law = make_drag(drag)
     if drag_names and not isinstance(drag_law, CrisisDrag):
         drag_law = CrisisDrag(drag_law)
+    for effect in own:
+        law, drag_law = effect.laws(law, drag_law)
     return law, drag_law

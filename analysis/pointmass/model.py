@@ -25,7 +25,7 @@ import numpy as np
 
 from ..cases.case import G_DEFAULT
 from ..fitting import Parameter
-from .effects import resolve_submodels
+from .effects import effect_id, resolve_submodels
 from .forces import DragLaw, FrictionLaw
 
 
@@ -34,7 +34,7 @@ class PointMassModel:
 
     def __init__(self, geometry, *, mass: float, air_density: float, g: float = G_DEFAULT,
                  friction: str | Sequence[str] | FrictionLaw | None = None,
-                 drag: str | DragLaw | None = None, effects: Sequence[str] = (),
+                 drag: str | DragLaw | None = None, effects: Sequence = (),
                  v0: Parameter | None = None):
         for name, value in (("mass", mass), ("air_density", air_density), ("g", g)):
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
@@ -43,8 +43,8 @@ class PointMassModel:
         self.mass = float(mass)
         self.air_density = float(air_density)
         self.g = float(g)
-        self.effects = tuple(effects)
-        self.friction, self.drag = resolve_submodels(friction, drag, self.effects)
+        self.effects = tuple(effect_id(e) for e in effects)
+        self.friction, self.drag = resolve_submodels(friction, drag, tuple(effects))
         self.v0 = v0 or Parameter("v0", 5.0, 0.0, 60.0, "m/s", "initial speed")
         self.parameters: tuple[Parameter, ...] = (tuple(self.friction.parameters)
                                                   + tuple(self.drag.parameters) + (self.v0,))

@@ -47,6 +47,7 @@ def warn_plugins() -> None:
 def run(args) -> int:
     from analysis.cases import load_case
     from analysis.diagnosis import diagnose, load_experiment
+    from analysis.diagnosis.model_fit import ModelFitError
 
     if args.bootstrap < 1:
         raise ValueError(f"--bootstrap must be >= 1, got {args.bootstrap}")
@@ -57,9 +58,13 @@ def run(args) -> int:
     for w in case.warnings:
         print(f"skisnow: warning: {w}", file=sys.stderr)
     experiment = load_experiment(case)
-    d = diagnose(experiment, add=args.add, auto=not args.no_auto, alpha=args.alpha, p_value=args.p_value,
-                 bootstrap=args.bootstrap, correlated_noise=not args.white_noise, outliers=not args.keep_outliers,
-                 progress=progress_printer(args.quiet))
+    try:
+        d = diagnose(experiment, add=args.add, auto=not args.no_auto, alpha=args.alpha, p_value=args.p_value,
+                     bootstrap=args.bootstrap, correlated_noise=not args.white_noise,
+                     outliers=not args.keep_outliers, progress=progress_printer(args.quiet))
+    except ModelFitError as exc:      # the base model (or an effect asked for) could not be fitted
+        print(f"skisnow: error: {exc}", file=sys.stderr)
+        return 1
     print(d.summary())
     if args.json:
         print(f"wrote {d.write_json(args.json, overwrite=args.overwrite)}")

@@ -83,6 +83,11 @@ class PointMassExperiment:
     def v0_start(self) -> float:
         raise NotImplementedError
 
+    def with_data(self, data) -> "PointMassExperiment":
+        """A copy of this experiment whose measured values (flattened, in residual order) are ``data``
+        (simulated data for a parametric bootstrap; geometry and constants unchanged)."""
+        raise NotImplementedError
+
     def simulate(self, model: PointMassModel, p, sensitivities: bool = True, rtol: float | None = None
                  ) -> Trajectory:
         """The trajectory up to the last measured time (experiments measured at times ``self.times``)."""

@@ -7,6 +7,8 @@ x, y and z of every frame in turn [m]; d r/dp = r'(q) dq/dp.
 """
 from __future__ import annotations
 
+import copy
+
 import numpy as np
 
 from ..geometry import Track3D
@@ -38,6 +40,14 @@ class PathRun(PointMassExperiment):
             raise ValueError(f"path frame 1: time must be >= 0, got {t[0]}")
         self.times = t
         self.positions = X
+
+    def with_data(self, data):
+        data = np.asarray(data, dtype=float)
+        if data.size != self.data.size:
+            raise ValueError(f"{self.describe()}: {data.size} values for {self.data.size} measurements")
+        new = copy.copy(self)
+        new.positions = data.reshape(-1, 3).copy()
+        return new
 
     @property
     def data(self) -> np.ndarray:

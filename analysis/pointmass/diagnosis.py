@@ -1,0 +1,256 @@
+"""The straight_run and traverse experiments of the diagnosis (shared/CASES.md; seed Sec. 2.5, 2.6).
+
+:class:`FrictionExperiment` wraps a :class:`~analysis.pointmass.experiments.PointMassExperiment`
+(photocell times of a straight run, Eq. 2.29; positions along a traverse, Eq. 2.30)
+for :mod:`analysis.diagnosis`:
+
+- base model: the point mass on its constraint with constant mu and CdA and the
+  initial speed v0 (Eq. 2.17-2.22), fitted in the measured quantity (s or m);
+- residuals: measured minus model, one series (the photocells or the positions in
+  time order); the Jacobian comes from the variational equations (Eq. 2.26-2.28);
+- features per residual: time, position, speed and normal force of the model;
+- effects (:mod:`.effects`): ``velocity_friction`` (Eq. 2.3), ``reynolds_drag``
+  (a drag crisis, Eq. 2.9/2.10: its critical speed is confined to the speeds the
+  run covers and started at 25, 50 and 75 % of them) and ``load_friction`` (not
+  applicable where the normal force is constant, as on a plane traverse);
+- a trial point outside the model's domain (the skier stops before a photocell,
+  leaves the snow on a crest) makes the optimizer step back (non-finite residuals);
+  at a fit's start it is a :class:`~analysis.fitting.FitError` naming the reason.
+"""
+from __future__ import annotations
+
+import math
+from typing import Mapping, Sequence
+
+import numpy as np
+
+from ..cases import Case
+from ..diagnosis import Effect, register_effect, register_experiment
+from ..diagnosis.experiment import Experiment
+from ..fitting import FitError, FitResult
+from .effects import EFFECTS, PointMassEffect
+from .experiments import PointMassExperiment, experiment_from_case
+from .model import PointMassModel
+from .solvers import ModelDomainError
+
+MEASURED = {"straight_run": "time at the photocells", "traverse": "position along the traverse"}
+
+
+class FrictionExperiment(Experiment):
+    """A straight run or a traverse as the diagnosis sees it (see the module docstring)."""
+
+    series_name = "run"
+    order_feature = "time"
+    effect_class = PointMassEffect
+    method = "dogbox"          # copes with the active bounds of nested effects (docs/friction.md)
+    max_nfev = 80             # a crisis crawling along a flat valley stops here (that start fails)
+    tolerance = 1e-10
+    FEATURE_UNITS = {"time": "s", "position": "m", "speed": "m/s", "normal_force": "N"}
+
+    def __init__(self, pm: PointMassExperiment):
+        super().__init__(sigma=pm.sigma, title=pm.title, source=pm.source)
+        if pm.kind not in MEASURED:
+            raise ValueError(f"{pm.source or pm.kind}: the diagnosis handles {sorted(MEASURED)}, not {pm.kind}")
+        self.pm = pm
+        self.kind = pm.kind
+        self.unit = pm.unit
+        self.measured = MEASURED[pm.kind]
+        self._models: dict[tuple, PointMassModel] = {}
+        self._cache: tuple | None = None
+        self._in_fit = 0
+        self._domain_error: str | None = None
+
+    @classmethod
+    def from_case(cls, case: Case) -> "FrictionExperiment":
+        return cls(experiment_from_case(case))
+
+    # -- the model -------------------------------------------------------------------------
+    def model(self, effects: Sequence[Effect] = ()) -> PointMassModel:
+        """The point-mass model of the base plus ``effects`` (built once per combination)."""
+        key = tuple(e.id for e in effects)
+        model = self._models.get(key)
+        if model is None:
+            model = self._models[key] = self.pm.model(effects=[EFFECTS.get(e.id, e) for e in effects])
+        return model
+
+    def speed_span(self) -> tuple[float, float]:
+        """(lowest, highest) speed the data cover [m/s], from the data alone: mean speeds between
+        photocells (straight run) or over 0.5 s windows (traverse), and the start speed estimate."""
+        pm = self.pm
+        if pm.kind == "straight_run":
+            s = np.concatenate([[0.0], pm.arc_lengths])
+            t = np.concatenate([[0.0], pm.times])
+        else:
+            t, s = pm.times, pm.positions
+            step = max(1, int(np.searchsorted(t, t[0] + 0.5)))
+            t, s = t[::step], s[::step]
+        v = np.diff(s) / np.diff(t)
+        v0 = max(float(pm.v0_start()), 0.0)
+        return min(v0, float(np.min(v))), max(v0, float(np.max(v)))
+
+    def _crisis_range(self):
+        law = self.model([EFFECTS["reynolds_drag"]]).drag
+        return law.speed_range(*self.speed_span())
+
+    def base_parameters(self):
+        return self.model(()).with_parameters()
+
+    def parameters(self, effects, start=None):
+        """Base and effect parameters; a critical speed is confined to the speeds the run covers."""
+        params = super().parameters(effects, start)
+        if any(p.name == "v_crit" for p in params):
+            bounds, _ = self._crisis_range()
+            if "v_crit" in bounds:
+                lo, hi = bounds["v_crit"]
+                params = [p if p.name != "v_crit" else
+                          type(p)(p.name, min(max(p.start, lo), hi), lo, hi, p.unit, p.description) for p in params]
+        return params
+
+    def effect_starts(self, effect):
+        if "v_crit" in effect.parameter_names:
+            _, starts = self._crisis_range()
+            if starts:
+                drop = {p.name: p.start for p in effect.parameters}
+                return [{**drop, **s} for s in starts]
+        return effect.start_dicts()
+
+    def applicable(self, effect) -> str | None:
+        reason = super().applicable(effect)
+        if reason is not None:
+            return reason
+        if effect.id == "load_friction" and self._constant_normal_force():
+            return ("load_friction needs a normal force that varies along the run; on this "
+                    f"{self.kind} it is constant (Eq. 2.22: N = m g cos(slope)), so a load exponent only rescales mu")
+        if "v_crit" in effect.parameter_names and not self._crisis_range()[0]:
+            lo, hi = self.speed_span()
+            return (f"{effect.id} needs a run through a range of speeds: this one covers {lo:.3g}-{hi:.3g} m/s, "
+                    "too little for a crisis of width 1 m/s with 2 widths on each side")
+        return None
+
+    def _constant_normal_force(self) -> bool:
+        geo = self.pm.geometry
+        lo, hi = self.speed_span()
+        q_end = float(self.pm.photocell_x[-1]) if self.pm.kind == "straight_run" else 1.0
+        n = [geo.local(q, v, self.pm.g)[5] for q in np.linspace(geo.q_start, q_end, 7) for v in (lo, hi)]
+        return float(np.ptp(n)) <= 1e-9 * abs(float(np.mean(n)))
+
+    # -- the protocol ---------------------------------------------------------------------
+    @property
+    def groups(self) -> np.ndarray:
+        return np.zeros(self.pm.data.size, dtype=int)
+
+    def _vector(self, model: PointMassModel, values: Mapping[str, float]) -> np.ndarray:
+        return np.array([float(values[n]) for n in model.names])
+
+    def _evaluate(self, values, effects):
+        """(residuals, d residuals / d parameters in model order, model) at ``values``, cached."""
+        model = self.model(effects)
+        p = self._vector(model, values)
+        key = (tuple(e.id for e in effects), p.tobytes())
+        if self._cache is not None and self._cache[0] == key:
+            return self._cache[1], self._cache[2], model
+        try:
+            pred, jac, _ = self.pm.predict(model, p, True)
+        except ModelDomainError as exc:
+            if not self._in_fit:
+                raise
+            self._domain_error = str(exc)
+            return np.full(self.pm.data.size, np.nan), None, model
+        r, J = self.pm.data - pred, -np.asarray(jac)
+        self._cache = (key, r, J)
+        return r, J, model
+
+    def residuals(self, values, effects) -> np.ndarray:
+        """Measured minus model [s or m]; raises ModelDomainError outside a fit where the model
+        cannot produce the data, steps back (NaN) inside one."""
+        return self._evaluate(values, effects)[0].copy()
+
+    def analytic_jacobian(self, values, effects, names) -> dict[str, np.ndarray]:
+        _, J, model = self._evaluate(values, effects)
+        if J is None:
+            return {}
+        return {n: J[:, model.names.index(n)] for n in names if n in model.names}
+
+    def fit(self, effects=(), *, start=None, starts=(), fixed=None, weights=None) -> FitResult:
+        """The engine's least squares (dogbox, analytic Jacobian); a domain error at the start values
+        is a FitError naming it."""
+        self._in_fit += 1
+        self._domain_error = None
+        try:
+            return super().fit(effects, start=start, starts=starts, fixed=fixed, weights=weights)
+        except FitError as exc:
+            if self._domain_error:
+                raise FitError(f"{self.describe()}: {self._domain_error}") from None
+            raise FitError(f"{self.describe()}: {exc}") from None
+        finally:
+            self._in_fit -= 1
+
+    def features(self, values, effects) -> dict[str, np.ndarray]:
+        model = self.model(effects)
+        return self.pm.features(model, self._vector(model, values))
+
+    def simulate(self, values, effects, noise) -> "FrictionExperiment":
+        """The model's times or positions at ``values`` plus ``noise`` as a new experiment."""
+        model = self.model(effects)
+        pred = self.pm.predict(model, self._vector(model, values), False)[0]
+        return FrictionExperiment(self.pm.with_data(pred + np.asarray(noise, dtype=float)))
+
+    def group_label(self, group) -> str:
+        return "photocells" if self.kind == "straight_run" else "positions"
+
+    def describe(self) -> str:
+        return f"{self.kind} '{self.title or self.source}'"
+
+    # -- pictures ---------------------------------------------------------------------------
+    def plot_data(self, fig, fits) -> bool:
+        """Speed along the run (the data's mean speeds as dots) and the effective friction
+        coefficient and drag area against speed, for every fit."""
+        ax0, ax1, ax2 = fig.subplots(1, 3)
+        pm = self.pm
+        styles = ["--", "-", ":", "-."]
+        if pm.kind == "straight_run":
+            s = np.concatenate([[0.0], pm.arc_lengths])
+            t = np.concatenate([[0.0], pm.times])
+        else:
+            step = max(1, int(np.searchsorted(pm.times, pm.times[0] + 0.5)))
+            t, s = pm.times[::step], pm.positions[::step]
+        ax0.plot(0.5 * (t[1:] + t[:-1]), np.diff(s) / np.diff(t), "ko", ms=3, label="data (mean speeds)")
+        for j, fit in enumerate(fits):
+            model = self.model(fit.effect_objects)
+            p = self._vector(model, fit.values)
+            try:
+                traj = pm.simulate(model, p, sensitivities=False)
+            except ModelDomainError:
+                continue
+            tt = np.linspace(0.0, float(t[-1]), 200)
+            y = traj.state(tt)
+            ax0.plot(tt, y[1], styles[j % 4], color=f"C{j}", lw=1, label=fit.label)
+            v = np.linspace(max(float(np.min(y[1])), 0.1), float(np.max(y[1])), 100)
+            mu, cda = [], []
+            for vi in v:
+                _, _, _, m, c, _ = model.forces(0.0, 0.0, float(pm.geometry.q_start), float(vi), p)
+                mu.append(m)
+                cda.append(c)
+            ax1.plot(v, mu, styles[j % 4], color=f"C{j}", lw=1)
+            ax2.plot(v, cda, styles[j % 4], color=f"C{j}", lw=1)
+        ax0.set_xlabel("time [s]")
+        ax0.set_ylabel("speed [m/s]")
+        ax0.legend(fontsize=6)
+        ax0.set_title("speed", fontsize=9)
+        ax1.set_xlabel("speed [m/s]")
+        ax1.set_ylabel("effective mu (at the start's load)")
+        ax1.set_title("friction", fontsize=9)
+        ax2.set_xlabel("speed [m/s]")
+        ax2.set_ylabel("effective CdA [m^2]")
+        ax2.set_title("drag area", fontsize=9)
+        return True
+
+
+def register() -> None:
+    register_experiment("straight_run", FrictionExperiment.from_case)
+    register_experiment("traverse", FrictionExperiment.from_case)
+    for effect in EFFECTS.values():
+        register_effect(effect, replace=True)
+
+
+register()
