@@ -40,9 +40,8 @@ def next_step(ranking: Ranking) -> Step:
     best = ranking.rows[0]
     if not ranking.significant(best):
         if best.effect.constrains:
-            return Step(None, f"no effect is significant: the best, the restriction {best.id}, has p = "
-                              f"{best.p_value:.3g} (needs >= {ranking.alpha:.3g}) and ΔAIC = {best.delta_aic:.1f} "
-                              "(needs < -10)")
+            return Step(None, f"no effect is significant: the best, the restriction {best.id}, has "
+                              f"ΔAIC = {best.delta_aic:.1f} (needs < -10)")
         return Step(None, f"no effect is significant: the best, {best.id}, has p = {best.p_value:.3g} "
                           f"(needs < {ranking.threshold:.3g}) and ΔAIC = {best.delta_aic:.1f}")
     if best.confounded:

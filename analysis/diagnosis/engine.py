@@ -54,8 +54,9 @@ def _outliers(experiment, residuals, groups, flagged) -> np.ndarray:
     """Isolated gross errors judged from the neighbours (no model needed).  More than
     OUTLIER_SHARE of the points off their neighbours is structure, not outliers: then none
     are added."""
-    sigma = experiment.sigma or robust_sigma(residuals, groups, ~flagged)
-    out = find_outliers(residuals, groups, sigma, threshold=OUTLIER_THRESHOLD, known=flagged)
+    ordered = getattr(experiment, "ordered", True)
+    sigma = experiment.sigma or robust_sigma(residuals, groups, ~flagged, ordered=ordered)
+    out = find_outliers(residuals, groups, sigma, threshold=OUTLIER_THRESHOLD, known=flagged, ordered=ordered)
     return out if out.sum() <= max(2, OUTLIER_SHARE * out.size) else flagged
 
 

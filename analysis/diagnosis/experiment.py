@@ -29,9 +29,10 @@ and may implement:
   the model at ``values`` plus ``noise`` (a residual-space vector): the
   parametric bootstrap needs it;
 - ``applicable(effect)``: why an effect cannot be applied to this case (None if it can);
-- ``effect_starts(effect)``: start values of an effect's parameters that depend on
-  the data (a critical speed inside the speeds a run covers); default the
-  effect's own starts;
+- ``effect_starts(effect, values, effects)``: start values of an effect's parameters
+  that depend on the data or on the current model (``effects``, fitted ``values``):
+  a critical speed inside the speeds a run covers, picked from a coarse profile;
+  default the effect's own starts;
 - ``plot_data(fig, fits)``: measured data with the model curves of several fits;
 - ``checks(values, effects)``: measured quantities the model does not fit but
   predicts (the edging torque of a ski), as rows for the report.
@@ -74,6 +75,10 @@ class Experiment:
     tolerance: float = 1e-10
     #: scipy's least_squares method for the provided fit (None: trf with bounds)
     method: str | None = None
+    #: False when the components of a series have no natural order (the control points of one
+    #: camera frame): the noise is then white, only the variance test judges it, and outliers are
+    #: judged against the series' median instead of their neighbours
+    ordered: bool = True
 
     def __init__(self, *, sigma: float | None = None, title: str = "", source: str = ""):
         if sigma is not None and not (isinstance(sigma, (int, float)) and math.isfinite(sigma) and sigma > 0):
@@ -122,8 +127,10 @@ class Experiment:
                     f"{self.effect_class.__name__}: it has no hook the {self.kind} model can call")
         return None
 
-    def effect_starts(self, effect: Effect) -> list[dict[str, float]]:
-        """Start values of ``effect``'s parameters for this data (default: its declared starts)."""
+    def effect_starts(self, effect: Effect, values: Mapping[str, float] | None = None,
+                      effects: Sequence[Effect] = ()) -> list[dict[str, float]]:
+        """Start values of ``effect``'s parameters for this data, added to the current model of
+        ``effects`` with fitted ``values`` (default: the effect's declared starts)."""
         return effect.start_dicts()
 
     def plot_data(self, fig, fits: Sequence[Any]) -> bool:

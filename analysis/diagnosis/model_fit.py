@@ -132,6 +132,8 @@ def evaluate_model(experiment, effects: Sequence[Effect], *, starts: Sequence[Ma
 
     t0 = time.perf_counter()
     effects = list(effects)
+    ordered = getattr(experiment, "ordered", True)
+    correlated = correlated and ordered
     ids = tuple(e.id for e in effects)
     runs, fits = [], []
     for start in starts:
@@ -174,7 +176,8 @@ def evaluate_model(experiment, effects: Sequence[Effect], *, starts: Sequence[Ma
     estimates = noise_aware_estimates(best, groups, mask, noise, bounds)
     loo = loo_rms(best.jacobian, residuals, groups, mask, [n in local for n in best.names],
                   [local.get(n) for n in best.names])
-    report = whiteness(residuals, groups, k=fitted_parameters(best), noise=noise, mask=mask, alpha=alpha)
+    report = whiteness(residuals, groups, k=fitted_parameters(best), noise=noise, mask=mask, alpha=alpha,
+                       ordered=ordered)
     return ModelFit(effects=ids, fit=best, values=values, residuals=residuals, mask=mask, noise=noise,
                     estimates=estimates, local=local, loo_rms=loo, whiteness=report, starts=runs, notes=notes,
                     seconds=time.perf_counter() - t0, effect_objects=effects)

@@ -33,15 +33,18 @@ Three kinds of effect need other p-values:
   effective parameters than the current model): LR = 2 (l_current - l_restricted)
   is the reversed test, chi-square with the number of parameters saved, and its p
   is large when the data agree with the restriction.  A restriction is decisive
-  when the data do not reject it (p >= alpha) and it lowers AIC by more than
-  CONSTRAINT_AIC (Burnham and Anderson: no support left for the larger model).
+  when it lowers AIC by more than CONSTRAINT_AIC (Burnham and Anderson: essentially
+  no support left for the larger model); a small reversed p is reported as a note
+  (the restriction predicts better but leaves a small systematic misfit).
 
 Indexed copies of an effect parameter (``k1[cam1]``, ``k1[cam2]``) are counted by
 the number of parameters the effect added.
 
 Not "found" but *confounded*: an effect whose parameter has a flat profile
 likelihood or is not identifiable, or trades off against another parameter
-(|correlation| >= TRADE_OFF); and pairs of effects whose ΔAIC lie within
+(|correlation| >= TRADE_OFF) while its estimate lies within TRADE_OFF_WALD standard errors
+of its null value (the interval accounts for the correlation: an effect 12 standard
+errors from its null is pinned down whatever it correlates with); and pairs of effects whose ΔAIC lie within
 CONFOUND_AIC of each other while they change the residuals in the same way
 (cosine of their residual changes >= CONFOUND_COSINE).
 """
@@ -67,6 +70,7 @@ CONFOUND_COSINE = 0.9
 PROFILE_POINTS = 6
 PROFILE_WALD = 6.0        # profiles are computed when |value - null| / stderr is below this (or stderr is inf)
 PROFILE_LIMIT = stats.chi2.ppf(0.95, 1)   # 3.84
+TRADE_OFF_WALD = PROFILE_WALD   # ... unless the parameter lies this many standard errors from its null
 CONSTRAINT_AIC = 10.0     # a restriction must lower AIC by more than this to be added
 
 
@@ -203,8 +207,8 @@ class Ranking:
         return self.alpha / max(len(self.rows), 1)
 
     def significant(self, row: EffectScore) -> bool:
-        if row.effect.constrains:   # a restriction the data do not reject and AIC clearly prefers
-            return row.p_value >= self.alpha and row.delta_aic < -CONSTRAINT_AIC
+        if row.effect.constrains:   # a restriction that AIC clearly prefers
+            return row.delta_aic < -CONSTRAINT_AIC
         return row.p_value < self.threshold and row.delta_aic < 0
 
     def __getitem__(self, i):
@@ -234,12 +238,14 @@ class Ranking:
 def effect_starts(current: ModelFit, effect: Effect, experiment=None) -> list[dict]:
     """Starts of an effect fit: the current fit's values with the effect's parameters at each of
     their starts (``experiment.effect_starts``: starts that depend on the data)."""
-    starts = experiment.effect_starts(effect) if experiment is not None else effect.start_dicts()
+    starts = (experiment.effect_starts(effect, current.values, list(current.effect_objects))
+              if experiment is not None else effect.start_dicts())
     return [{**current.values, **s} for s in starts]
 
 
 def copies(current: ModelFit, model: ModelFit, effect: Effect) -> int:
-    """How many copies of the effect's parameters the fit added (one per camera for ``k1[cam]``)."""
+    """How many copies of the effect's parameters the fit added (one per camera for ``k1[cam]``),
+    from the number of parameters it added."""
     k = len(effect.parameters)
     added = model.k - current.k
     if k == 0 or added <= k:
@@ -248,21 +254,29 @@ def copies(current: ModelFit, model: ModelFit, effect: Effect) -> int:
     return int(round(m)) if abs(m - round(m)) < 1e-9 else 1
 
 
+def tested_parameters(current: ModelFit, model: ModelFit, effect: Effect) -> tuple[int, int]:
+    """(interior, on their bound at the null) parameters the likelihood-ratio test is about: the
+    effect's estimates in the fit (indexed copies ``k1[cam1]`` counted each) or, when the fit lists
+    none, its declared parameters times :func:`copies`; parameters undefined under the null left out."""
+    bound = effect.on_bound() if effect.null_values else {p.name: False for p in effect.parameters}
+    owned = [n.split("[", 1)[0] for n in model.fit.parameters if effect.owns(n)]
+    if not owned:
+        owned = [p.name for p in effect.parameters] * copies(current, model, effect)
+    owned = [n for n in owned if n not in effect.undefined_at_null]
+    kb = sum(bool(bound.get(n, False)) for n in owned)
+    return len(owned) - kb, kb
+
+
 def score(current: ModelFit, model: ModelFit, effect: Effect, chain: Sequence[Effect] = ()) -> EffectScore:
     if effect.constrains:
         return _score_restriction(current, model, effect, chain)
     lr = lr_statistic(current, model)
-    m = copies(current, model, effect)
-    undefined = set(effect.undefined_at_null)
-    if effect.null_values:
-        bound = {k: v for k, v in effect.on_bound().items() if k not in undefined}
-        kb = sum(bound.values()) * m
-        ki = len(bound) * m - kb
-        p, how = mixture_p_value(lr, ki, kb), ("chi-bar-squared mixture" if kb else "chi-square")
-    else:
-        p, how = mixture_p_value(lr, len(effect.parameters) * m, 0), "chi-square (null values not declared)"
-    if undefined:
-        how += f" (a lower bound: {', '.join(sorted(undefined))} undefined under the null)"
+    ki, kb = tested_parameters(current, model, effect)
+    p = mixture_p_value(lr, ki, kb)
+    how = ("chi-bar-squared mixture" if kb else "chi-square") if effect.null_values else \
+        "chi-square (null values not declared)"
+    if effect.undefined_at_null:
+        how += f" (a lower bound: {', '.join(effect.undefined_at_null)} undefined under the null)"
     alternatives = int(model.fit.extra.get("alternatives", {}).get(effect.id, 1))
     if alternatives > 1:
         p, how = min(1.0, alternatives * p), how + f", Bonferroni over {alternatives} alternatives"
@@ -278,9 +292,13 @@ def _score_restriction(current: ModelFit, model: ModelFit, effect: Effect, chain
     p = float(stats.chi2.sf(lr, saved)) if saved > 0 else 1.0
     how = (f"reversed likelihood-ratio test of the restriction ({saved:.1f} parameters fewer; a large p: "
            "the data agree with it)")
-    return EffectScore(effect=effect, model=model, delta_rms=model.rms - current.rms,
-                       delta_aic=model.aic - current.aic, delta_bic=model.bic - current.bic,
-                       lr=lr, p_value=p, p_method=how, chain=list(chain))
+    row = EffectScore(effect=effect, model=model, delta_rms=model.rms - current.rms,
+                      delta_aic=model.aic - current.aic, delta_bic=model.bic - current.bic,
+                      lr=lr, p_value=p, p_method=how, chain=list(chain))
+    if p < 0.01:
+        row.notes.append(f"the unrestricted model fits better than chance allows (reversed LR p = {p:.2g}): the "
+                         "restriction leaves a small systematic misfit (it is judged by AIC)")
+    return row
 
 
 def trade_offs(row: EffectScore) -> None:
@@ -296,14 +314,31 @@ def trade_offs(row: EffectScore) -> None:
         est = row.model.estimates.get(name)
         if est is not None and not est.identifiable:
             row.confounded.append(f"{name} is not identifiable from this data")
+        pinned = _distance_from_null(row, name, est)
         for j, other in enumerate(names):
             if j == i or other in local or not np.isfinite(corr[i, j]):
                 continue
             c = float(corr[i, j])
-            if abs(c) >= TRADE_OFF:
+            if abs(c) >= TRADE_OFF and not pinned:
                 row.confounded.append(f"{name} trades off against {other} (correlation {c:+.3f})")
+            elif abs(c) >= TRADE_OFF:
+                row.notes.append(f"{name} trades off against {other} (correlation {c:+.3f}) but is pinned down: "
+                                 f"{pinned:.0f} standard errors from its null value")
             elif abs(c) >= TRADE_OFF_NOTE:
                 row.notes.append(f"{name} correlates with {other} ({c:+.3f})")
+
+
+def _distance_from_null(row: EffectScore, name: str, est) -> float:
+    """|value - null| / standard error when that exceeds TRADE_OFF_WALD, else 0: a correlated
+    parameter whose interval (the correlation taken into account) lies far from the null is
+    pinned down by the data, the trade-off notwithstanding."""
+    null = row.effect.null.get(name.split("[", 1)[0])
+    if est is None or null is None or name.split("[", 1)[0] in row.effect.undefined_at_null:
+        return 0.0
+    if not (est.identifiable and math.isfinite(est.stderr) and est.stderr > 0):
+        return 0.0
+    z = abs(est.value - null) / est.stderr
+    return z if z >= TRADE_OFF_WALD else 0.0
 
 
 def profile(experiment, row: EffectScore, name: str, *, weights=None, correlated=True,

@@ -52,7 +52,7 @@ RANKING_HEADER = ["effect", "rms", "x noise", "dAIC", "dBIC", "p-value", "LOO rm
 def ranking_table(ranking, sigma=None) -> str:
     text = [_grid(RANKING_HEADER, ranking_rows(ranking, sigma))]
     text.append(f"(* significant: p < {ranking.threshold:.2g} = alpha / {max(len(ranking.rows), 1)} "
-                "and dAIC < 0" + ("; a restriction: p >= alpha and dAIC < -10" if any(r.effect.constrains
+                "and dAIC < 0" + ("; a restriction: dAIC < -10" if any(r.effect.constrains
                                                                                      for r in ranking.rows) else "")
                 + ")")
     for r in ranking.rows:

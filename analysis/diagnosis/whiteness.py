@@ -151,14 +151,18 @@ def draw_noise(groups, sigma: float, rho: float, rng: np.random.Generator) -> np
 
 
 # -- noise level and outliers without a model ----------------------------------------
-def robust_sigma(r, groups, mask=None) -> float:
+def robust_sigma(r, groups, mask=None, ordered: bool = True) -> float:
     """sigma from the median absolute second difference within series, / sqrt(6) (white noise).
 
     A smooth model error changes second differences little and outliers do not
     move a median, so this estimates the white part of the noise (under AR(1)
-    noise it is biased low).
+    noise it is biased low).  ``ordered`` False: 1.4826 x the median absolute
+    deviation from each series' median.
     """
     r = np.asarray(r, dtype=float)
+    if not ordered:
+        dev = [r[ix] - np.median(r[ix]) for ix in series(groups, mask) if ix.size]
+        return float(MAD_TO_SIGMA * np.median(np.abs(np.concatenate(dev)))) if dev else float("nan")
     diffs = [np.diff(r[ix], 2) for ix in series(groups, mask) if ix.size > 2]
     if not diffs:
         return float("nan")
@@ -190,9 +194,10 @@ def _local_deviation(x: np.ndarray, j: int, keep: np.ndarray, window: int) -> fl
 
 
 def find_outliers(r, groups, sigma: float, *, threshold: float = 5.0, window: int = 3,
-                  known: np.ndarray | None = None) -> np.ndarray:
+                  known: np.ndarray | None = None, ordered: bool = True) -> np.ndarray:
     """Mask of isolated gross errors: points farther than ``threshold`` sigma from a local
-    quadratic through their neighbours (``window`` on each side) within each series.
+    quadratic through their neighbours (``window`` on each side) within each series
+    (``ordered`` False: farther than that from the series' median).
 
     The worst point is flagged first and left out of its neighbours' predictions,
     then the next; smooth structure (a model error) moves a point together with
@@ -202,6 +207,11 @@ def find_outliers(r, groups, sigma: float, *, threshold: float = 5.0, window: in
     r = np.asarray(r, dtype=float)
     flag = np.zeros(r.size, dtype=bool) if known is None else np.asarray(known, dtype=bool).copy()
     if not (sigma > 0 and math.isfinite(sigma)):
+        return flag
+    if not ordered:     # no neighbours: farther than threshold sigma from the series' median
+        for ix in series(groups):
+            x = r[ix]
+            flag[ix] |= np.abs(x - np.median(x[~flag[ix]] if (~flag[ix]).any() else x)) > threshold * sigma
         return flag
     for ix in series(groups):
         x = r[ix]
@@ -320,9 +330,10 @@ class WhitenessReport:
 
 
 def whiteness(r, groups, *, k: int, noise: NoiseFit, mask=None, alpha: float = 0.01,
-              lags: int | None = None) -> WhitenessReport:
+              lags: int | None = None, ordered: bool = True) -> WhitenessReport:
     """Variance (sigma known), Ljung-Box and runs tests of the residuals ``r`` of a model
-    with ``k`` fitted parameters, under the noise model ``noise``."""
+    with ``k`` fitted parameters, under the noise model ``noise``.  ``ordered`` False (the
+    components of a series have no natural order): the variance test only."""
     r = np.asarray(r, dtype=float)
     u, labels = innovations(r, groups, noise.rho, mask)
     lengths = [ix.size for ix in series(groups, mask)]
@@ -333,6 +344,8 @@ def whiteness(r, groups, *, k: int, noise: NoiseFit, mask=None, alpha: float = 0
         ratio, p = variance_test(r, noise.sigma, k, noise.rho, mask)
         report.tests["variance"] = {"statistic": ratio, "p_value": p,
                                     "what": "sum of squared residuals / (sigma^2 (n - k)); near 1 for noise"}
+    if not ordered:
+        return report
     first = 2 if noise.rho > 0 else 1
     q, p, used = ljung_box(u, labels, lags + first - 1, first=first)
     report.tests["ljung_box"] = {"statistic": q, "p_value": p, "lags": used,

@@ -6,6 +6,9 @@ switched by options, each with its "off" default:
 
 - ``method`` "tls" (seed) or "ls"; ``scaling`` "seed", "isotropic" or "none";
 - ``hatze``: the constrained calibration of Eq. 1.2 / 6.3 (Newton, abstract 6.2);
+- ``refine``: the linear solution refined to least squares in image space (Gauss-Newton,
+  :mod:`.refine`; always done with ``distortion`` or ``hatze``), the maximum-likelihood
+  fit of Eq. 1.1 under image noise;
 - ``distortion``: radial k1 (and k2) per camera (diagnosis effect ``lens_distortion``);
 - ``smoothing``: a :class:`~analysis.dlt.smoothing.ParameterSmoothing` of the DLT
   parameters over time (effect ``camera_motion``);
@@ -238,7 +241,7 @@ class Calibrator:
                  distortion: RadialDistortion | str | None = None,
                  centres: Mapping[str, Sequence[float]] | None = None, hatze: bool = False,
                  smoothing: ParameterSmoothing | None = None, sigma_px: float | None = None,
-                 frame_rate: float | None = None):
+                 frame_rate: float | None = None, refine: bool = False):
         if method not in cal.METHODS:
             raise ValueError(f"calibration method must be one of {cal.METHODS}, got {method!r}")
         if min_points < cal.MIN_POINTS:
@@ -252,17 +255,21 @@ class Calibrator:
         self.smoothing = smoothing
         self.sigma_px = sigma_px
         self.frame_rate = frame_rate
+        self.refine = bool(refine)
 
     def options(self) -> dict:
         return {"method": self.method, "scaling": self.scaling, "min_points": self.min_points,
-                "exclude": list(self.exclude), "hatze": self.hatze,
+                "exclude": list(self.exclude), "hatze": self.hatze, "refine": self.refine,
                 "distortion": None if self.distortion is None else self.distortion.terms,
                 "smoothing": None if self.smoothing is None else
                 {"lam": self.smoothing.lam, "p": self.smoothing.p, "degree": self.smoothing.degree,
                  "outlier_threshold": self.smoothing.outlier_threshold}}
 
     # -- the steps ----------------------------------------------------------------------
-    def fit(self, obs: Observations) -> CalibrationResult:
+    def fit(self, obs: Observations, skip: np.ndarray | None = None) -> CalibrationResult:
+        """Calibrate every (frame, camera) of ``obs``.  ``skip`` (one flag per observation): control
+        point observations left out of the calibrations (outliers of a diagnosis); they keep their
+        residual rows (``used`` False) as predictions."""
         issues: list[Issue] = []
         C = len(obs.cameras)
         excluded = set(self.exclude)
@@ -274,6 +281,11 @@ class Calibrator:
         role = obs.role[obs.point]
         survey = np.isin(role, (CONTROL, CHECK))
         use_row = (role == CONTROL) & ~np.isin(obs.point, excl_codes)
+        if skip is not None:
+            skip = np.asarray(skip, dtype=bool)
+            if skip.shape != use_row.shape:
+                raise ValueError(f"skip needs one flag per observation ({use_row.size}), got {skip.shape}")
+            use_row &= ~skip
 
         # one slot per (frame, camera) that has any observation
         slot_key = obs.frame.astype(np.int64) * C + obs.camera
@@ -300,7 +312,7 @@ class Calibrator:
                                    options=self.options())
         nk = 0 if self.distortion is None else self.distortion.n
         n_par = float(np.sum(lin.usable) * 11)
-        if nk or self.hatze:
+        if nk or self.hatze or self.refine:
             cen = np.array([centres[c] for c in obs.cameras]) if nk else None
             ref = refine(lin, XYZ, xy, constraint=self.hatze, n_distortion=nk, groups=cams,
                          centres=cen, sigma_px=self.sigma_px)

@@ -33,6 +33,7 @@ from .experiments import PointMassExperiment, experiment_from_case
 from .model import PointMassModel
 from .solvers import ModelDomainError
 
+CRISIS_GRID = 25          # critical speeds of the grid that starts a crisis fit (about a third of its width apart)
 MEASURED = {"straight_run": "time at the photocells", "traverse": "position along the traverse"}
 
 
@@ -44,8 +45,11 @@ class FrictionExperiment(Experiment):
     effect_class = PointMassEffect
     method = "dogbox"          # copes with the active bounds of nested effects (docs/friction.md)
     max_nfev = 80             # a crisis crawling along a flat valley stops here (that start fails)
-    tolerance = 1e-10
+    tolerance = 1e-7           # ftol, xtol, gtol: the misfit to 1e-7 relative (LR to well below 0.01)
     FEATURE_UNITS = {"time": "s", "position": "m", "speed": "m/s", "normal_force": "N"}
+    #: integrator tolerance of the fitted model: 1e-8 moves the photocell times of the synthetic runs by
+    #: 3e-8 s (0.0003 of the 0.1 ms timing noise) against 1e-9 and halves the cost of a fit
+    rtol = 1e-8
 
     def __init__(self, pm: PointMassExperiment):
         super().__init__(sigma=pm.sigma, title=pm.title, source=pm.source)
@@ -106,13 +110,41 @@ class FrictionExperiment(Experiment):
                           type(p)(p.name, min(max(p.start, lo), hi), lo, hi, p.unit, p.description) for p in params]
         return params
 
-    def effect_starts(self, effect):
-        if "v_crit" in effect.parameter_names:
-            _, starts = self._crisis_range()
-            if starts:
-                drop = {p.name: p.start for p in effect.parameters}
-                return [{**drop, **s} for s in starts]
-        return effect.start_dicts()
+    def effect_starts(self, effect, values=None, effects=()):
+        """A crisis: start at the (at most two) critical speeds of a grid across the run's speed range
+        where the linearized drop in misfit has its largest local maxima (the score of the drop f at f = 0 with the current model's
+        parameters projected out: one sensitivity solve per speed, no fits)."""
+        if "v_crit" not in effect.parameter_names:
+            return effect.start_dicts()
+        bounds, starts = self._crisis_range()
+        own = {p.name: p.start for p in effect.parameters}
+        if not starts or values is None:
+            return [{**own, **s} for s in starts] or effect.start_dicts()
+        chain = list(effects) + [effect]
+        names = [p.name for p in self.parameters(chain)]
+        current = [n for n in names if n not in own]
+        lo, hi = bounds["v_crit"]
+        scored = []
+        for v in np.linspace(lo, hi, CRISIS_GRID):
+            point = {**values, "drag_drop": 0.0, "v_crit": float(v)}
+            try:
+                r = self.residuals(point, chain)
+                J = self.jacobian(point, chain, current + ["drag_drop"], r0=r)
+            except ModelDomainError:
+                continue
+            q, _ = np.linalg.qr(J[:, :-1])
+            a = J[:, -1] - q @ (q.T @ J[:, -1])
+            aa = float(a @ a)
+            if not aa > 0:
+                continue
+            step = -float(a @ r) / aa                    # the linearized drop f
+            scored.append((max(step, 0.0) ** 2 * aa, float(v), step))
+        gain = [g for g, _, _ in scored]
+        peaks = [scored[i] for i in range(len(scored))          # local maxima of the score over the grid
+                 if (i == 0 or gain[i] >= gain[i - 1]) and (i == len(scored) - 1 or gain[i] >= gain[i + 1])]
+        peaks.sort(reverse=True)
+        out = [{"drag_drop": float(np.clip(step, 0.02, 0.9)), "v_crit": v} for _, v, step in peaks[:2]]
+        return out or [{**own, **s} for s in starts]
 
     def applicable(self, effect) -> str | None:
         reason = super().applicable(effect)
@@ -150,7 +182,7 @@ class FrictionExperiment(Experiment):
         if self._cache is not None and self._cache[0] == key:
             return self._cache[1], self._cache[2], model
         try:
-            pred, jac, _ = self.pm.predict(model, p, True)
+            pred, jac, _ = self.pm.predict(model, p, True, self.rtol)
         except ModelDomainError as exc:
             if not self._in_fit:
                 raise
@@ -192,7 +224,7 @@ class FrictionExperiment(Experiment):
     def simulate(self, values, effects, noise) -> "FrictionExperiment":
         """The model's times or positions at ``values`` plus ``noise`` as a new experiment."""
         model = self.model(effects)
-        pred = self.pm.predict(model, self._vector(model, values), False)[0]
+        pred = self.pm.predict(model, self._vector(model, values), False, self.rtol)[0]
         return FrictionExperiment(self.pm.with_data(pred + np.asarray(noise, dtype=float)))
 
     def group_label(self, group) -> str:

@@ -1,0 +1,116 @@
+"""The effect library of DLT recordings (shared/CASES.md: lens_distortion, camera_motion,
+control_point_error).
+
+The base model calibrates the 11 DLT parameters of every frame and camera on its own
+(Eq. 1.1, 1.3, total least squares with scaling).  Each effect switches a submodel of
+the :class:`~analysis.dlt.calibrator.Calibrator` on (:meth:`DLTEffect.configure`):
+
+- ``lens_distortion``: radial distortion k1 (optionally k2) per camera, shared by its
+  frames (seed Sec. 1.2; the refinement of :mod:`.refine`); off at k = 0; signature:
+  the image radius;
+- ``camera_motion``: the DLT parameters of each camera smoothed over time (seed
+  abstract 6.2, :class:`~analysis.dlt.smoothing.ParameterSmoothing`): a *restriction*
+  of the base model (fewer effective parameters when the cameras pan, tilt and zoom
+  smoothly); signature: the frame;
+- ``control_point_error``: a control point with wrong coordinates or a wrong label,
+  named by id; its position is estimated from its images instead of taken from the
+  survey (3 parameters: the offset from the survey); the likelihood ratio is a maximum
+  over the control points, so its p-value is Bonferroni-corrected over them; signature:
+  the control point.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..diagnosis import Effect
+from ..fitting import Parameter
+from .smoothing import ParameterSmoothing
+
+EXPERIMENTS = ("dlt",)
+
+
+@dataclass(frozen=True)
+class DLTEffect(Effect):
+    """An effect of the DLT model: it sets options of the :class:`~analysis.dlt.calibrator.Calibrator`."""
+
+    def configure(self, options: dict, experiment) -> None:
+        """Change the Calibrator keyword arguments ``options`` in place."""
+        raise NotImplementedError(f"effect '{self.id}' has no configure()")
+
+    def needs(self, experiment) -> str | None:
+        return None
+
+
+@dataclass(frozen=True)
+class LensDistortion(DLTEffect):
+    def configure(self, options, experiment):
+        options["distortion"] = experiment.distortion_terms
+
+
+@dataclass(frozen=True)
+class CameraMotion(DLTEffect):
+    def configure(self, options, experiment):
+        options["smoothing"] = ParameterSmoothing()
+
+    def needs(self, experiment):
+        few = [c for c, n in experiment.frames_per_camera().items() if n < ParameterSmoothing.min_frames]
+        if few:
+            return (f"camera_motion needs at least {ParameterSmoothing.min_frames} calibrated frames per camera; "
+                    f"camera(s) {few} have fewer")
+        return None
+
+
+@dataclass(frozen=True)
+class ControlPointError(DLTEffect):
+    """The point to estimate is chosen by the experiment's fit (``configure`` gets it in ``options``)."""
+
+    def configure(self, options, experiment):
+        pass
+
+    def needs(self, experiment):
+        if not experiment.candidate_points():
+            return ("control_point_error needs control points whose images can be left out of the calibration "
+                    "(every calibrated frame keeps at least 6 others); there are none")
+        return None
+
+
+LENS_DISTORTION = LensDistortion(
+    id="lens_distortion", experiments=EXPERIMENTS,
+    parameters=(Parameter("k1", 0.0, -1.0, 1.0, "", "radial distortion coefficient per camera (focal lengths^-2)"),
+                Parameter("k2", 0.0, -10.0, 10.0, "", "fourth-order radial coefficient per camera (k1k2 only)")),
+    null_values=(0.0, 0.0), signature="image_radius",
+    explanation="The lens bends straight lines: x_d = c + (x - c)(1 + k1 r^2 + k2 r^4), r the distance from "
+                "the distortion centre in focal lengths (radial part of the models the seed mentions in "
+                "Sec. 1.2, OpenCV's k1, k2), on top of Eq. 1.1; one set per camera for all its frames.  Off at "
+                "k = 0.  The residuals of the plain DLT grow with the image radius.",
+    distinguish="control points spread over the whole image, out to its corners: distortion grows as r^2, "
+                "a wrong control point shows wherever that point is")
+
+CAMERA_MOTION = CameraMotion(
+    id="camera_motion", experiments=EXPERIMENTS,
+    parameters=(Parameter("edf", 11.0, 0.0, 11.0, "", "effective DLT parameters per calibrated frame after smoothing"),),
+    null_values=(11.0,), constrains=True, signature="frame",
+    explanation="Panning, tilting and zooming cameras move smoothly: the eleven DLT parameters of each camera "
+                "are smooth functions of time (seed abstract 6.2), smoothed by one spline per camera with the "
+                "smoothing parameter chosen by generalized cross-validation on the image residuals.  A "
+                "restriction of the base model (far fewer effective parameters than 11 per frame); frames "
+                "without calibration get interpolated parameters.",
+    distinguish="checkpoints reconstructed with and without smoothing, or frames with fewer control points: "
+                "smooth camera motion predicts them, independent calibrations cannot")
+
+CONTROL_POINT_ERROR = ControlPointError(
+    id="control_point_error", experiments=EXPERIMENTS,
+    parameters=(Parameter("offset_X", 0.0, -100.0, 100.0, "m", "position from the images minus the survey, X"),
+                Parameter("offset_Y", 0.0, -100.0, 100.0, "m", "position from the images minus the survey, Y"),
+                Parameter("offset_Z", 0.0, -100.0, 100.0, "m", "position from the images minus the survey, Z")),
+    null_values=(0.0, 0.0, 0.0), signature="point",
+    explanation="A control point was surveyed wrongly, or its images were given another point's label "
+                "(Sec. 1.2.3, 3.2.2: the operator picks the points): Eq. 1.3 then fits the wrong object "
+                "coordinates and spreads the error over the frame.  The point (named by id) is left out of the "
+                "calibration and its position estimated from its images (Eq. 1.4); its offset from the survey "
+                "is the parameter, 0 when the survey is right.  The likelihood ratio is the largest over the "
+                "control points: Bonferroni over them.",
+    distinguish="a re-survey of the named point, or a check of its label in the images; lens distortion "
+                "would show at every point near the image border instead")
+
+EFFECTS = {e.id: e for e in (LENS_DISTORTION, CAMERA_MOTION, CONTROL_POINT_ERROR)}

@@ -1,0 +1,87 @@
+"""Benchmark points of the straight_run / traverse diagnosis: a case with a hidden effect from the
+DAE truth, written, diagnosed from its folder with the ODE model, scored
+(:mod:`analysis.diagnosis.benchmark`)."""
+from __future__ import annotations
+
+import time
+
+from ..diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, score_case
+from .hidden_effects import (DESIGNS, LIBRARY, PARAMETER_OF, base_misfit, noise_free, value_for_strength,
+                             write_friction_case)
+
+
+def distinguishable(effect: str, value: float, design) -> bool:
+    """Does every other applicable library effect leave a detectable misfit on the noise-free data?"""
+    from .effects import EFFECTS
+    from ..diagnosis.model_fit import evaluate_model
+
+    exp = noise_free(effect, value, design)
+    base = exp.fit([])
+    start = base.values
+    for other in LIBRARY:
+        e = EFFECTS[other]
+        if other == effect or exp.applicable(e):
+            continue
+        try:
+            fit = evaluate_model(exp, [e], starts=[{**start, **s} for s in exp.effect_starts(e)]).fit
+        except Exception:
+            continue
+        if fit.rss / design.sigma ** 2 < DETECTABLE:
+            return False
+    return True
+
+
+def run_friction_case(point: dict) -> dict:
+    """One case: ``effect`` (or None), ``strength`` (x noise) or ``value``, ``noise``, ``design``,
+    ``seed``, ``sign`` (-1: a falling mu1 or n < 1) and ``known_sigma``."""
+    effect = point.get("effect") or None
+    design = DESIGNS[point.get("design", "hollow")]
+    seed = int(point.get("seed", 0))
+    t0 = time.perf_counter()
+    value = hidden_value(point, lambda e, s: value_for_strength(e, s, design=design, sign=point.get("sign", 1)))
+    rms, n = base_misfit(effect, value, design) if effect else base_misfit(None, 0.0, design)
+    sep = distinguishable(effect, value, design) if effect in LIBRARY else True
+    setup = time.perf_counter() - t0
+    d, t_base = diagnose_written(lambda folder: write_friction_case(
+        folder, effect, value, design=design, noise=point.get("noise", "white"), seed=seed,
+        known_sigma=bool(point.get("known_sigma", True))))
+    return score_case(d, truth_effect=effect, in_library=effect in LIBRARY or effect is None,
+                      parameter=PARAMETER_OF.get(effect), value=value, sigma=design.sigma,
+                      strength=rms / design.sigma if effect else 0.0, n=n, distinguishable=sep,
+                      extra={"kind": design.kind, "noise": point.get("noise", "white"), "design": design.name,
+                             "seed": seed, "setup_seconds": setup, "base_fit_seconds": t_base,
+                             "requested_strength": point.get("strength")})
+
+
+def friction_points(full: bool = True) -> list[dict]:
+    """The benchmark's straight_run and traverse points (``full=False``: the tests' subset)."""
+    if not full:
+        return [{"effect": "load_friction", "strength": 5.0, "noise": "white", "design": "hollow", "seed": 700},
+                {"effect": "reynolds_drag", "strength": 2.0, "noise": "white", "design": "upright", "seed": 701}]
+    pts, seed = [], 600
+    noises = ("white", "correlated", "outliers")
+    for effect in LIBRARY:
+        for k, strength in enumerate((1.0, 3.0, 10.0)):
+            seed += 1
+            pts.append({"effect": effect, "strength": strength, "noise": noises[k], "design": "hollow",
+                        "seed": seed, "sign": -1 if (seed % 2 and effect != "reynolds_drag") else 1})
+    for effect in ("velocity_friction", "load_friction"):
+        seed += 1
+        pts.append({"effect": effect, "strength": 4.0, "noise": "white", "design": "dense", "seed": seed})
+    for noise, design in (("white", "seed"), ("correlated", "dense"), ("white", "hollow"), ("outliers", "hollow")):
+        seed += 1
+        pts.append({"effect": None, "noise": noise, "design": design, "seed": seed})
+    for effect, design in (("snow_patch", "dense"), ("gust", "hollow")):
+        seed += 1
+        pts.append({"effect": effect, "strength": 10.0, "noise": "white", "design": design, "seed": seed})
+    for effect in ("velocity_friction", "reynolds_drag"):
+        for strength, noise in ((1.0, "white"), (3.0, "correlated")):
+            seed += 1
+            pts.append({"effect": effect, "strength": strength, "noise": noise, "design": "upright", "seed": seed})
+    for noise, design in (("white", "upright"), ("correlated", "short")):
+        seed += 1
+        pts.append({"effect": None, "noise": noise, "design": design, "seed": seed})
+    for effect in ("snow_patch", "gust"):
+        seed += 1
+        pts.append({"effect": effect, "strength": 3.0, "noise": "white", "design": "upright", "seed": seed})
+    return pts
