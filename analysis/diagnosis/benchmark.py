@@ -14,7 +14,10 @@ Definitions (fixed before any run):
   misfit, sum r^2 / sigma^2, a non-centrality of 16: a 4-sigma signal);
 - distinguishable (library effects): every *other* library effect fitted to the
   noise-free data leaves lambda >= DETECTABLE; otherwise the case is
-  "confounded by design" (penetration and a scaled radius at one edge angle);
+  "confounded by design" (penetration and a scaled radius at one edge angle).
+  For an effect outside the library: every library effect leaves lambda >=
+  DETECTABLE; otherwise a library effect reproduces it within the noise ("mimicked
+  by design": the data cannot tell, and it is not scored as a test of "unexplained");
 - "right effect first": the true effect tops the ranking against the base model;
 - "no effect named": ``missing_effect`` is null;
 - coverage: the truth inside the final model's 95 % interval of the parameter.
@@ -59,12 +62,15 @@ def diagnose_written(write: Callable[[Path], Any], experiment: Callable[[Path], 
 
 def score_case(d, *, truth_effect: str | None, in_library: bool, parameter: str | None, value: float,
                sigma: float, strength: float, n: int, distinguishable: bool = True,
-               extra: Mapping[str, Any] | None = None) -> dict:
-    """One benchmark record from a diagnosis ``d`` and what was hidden in its data."""
+               detectable: bool | None = None, extra: Mapping[str, Any] | None = None) -> dict:
+    """One benchmark record from a diagnosis ``d`` and what was hidden in its data.  ``detectable``
+    overrides the rule n strength^2 >= DETECTABLE (a restriction such as smooth camera motion leaves
+    no base misfit on noise-free data)."""
     lam = n * strength ** 2
     est = d.final.global_estimates().get(parameter) if parameter else None
     rec = {"truth": truth_effect or "none", "in_library": bool(in_library),
-           "strength": float(strength), "lambda": float(lam), "detectable": bool(lam >= DETECTABLE),
+           "strength": float(strength), "lambda": float(lam),
+           "detectable": bool(lam >= DETECTABLE) if detectable is None else bool(detectable),
            "distinguishable": bool(distinguishable), "verdict": d.verdict, "missing_effect": d.missing_effect,
            "unexplained": bool(d.unexplained), "first": d.ranking.rows[0].id if d.ranking.rows else None,
            "ranking": d.ranking.ids(), "added": list(d.final.effects),
@@ -90,7 +96,8 @@ def summarize(records: Sequence[Mapping]) -> dict:
     by_design = [r for r in lib if r["detectable"] and not r["distinguishable"]]
     none = [r for r in records if r["truth"] == "none"]
     outside = [r for r in records if not r["in_library"] and r["truth"] != "none"]
-    outside_det = [r for r in outside if r["detectable"]]
+    outside_det = [r for r in outside if r["detectable"] and r["distinguishable"]]
+    mimicked = [r for r in outside if r["detectable"] and not r["distinguishable"]]
     named_right = [r for r in detectable if r["verdict"] == r["truth"]]
     out = {
         "cases": len(records),
@@ -103,6 +110,8 @@ def summarize(records: Sequence[Mapping]) -> dict:
                                              for r in outside_det]),
         "final_rms_within_1.2_noise": _frac([r["final_rms_sigma"] <= RMS_TARGET for r in named_right]),
         "parameter_covered": _frac([r.get("covered", False) for r in named_right if "covered" in r]),
+        "outside_mimicked_by_library": _frac([r["verdict"] not in ("unexplained", "none", "confounded")
+                                              for r in mimicked]),
         "confounded_by_design_reported": _frac([r["verdict"] == "confounded" for r in by_design]),
         "undetectable_library_cases": len([r for r in lib if not r["detectable"]]),
         "undetectable_named_wrong": _frac([r["missing_effect"] not in (None, r["truth"])
@@ -134,6 +143,7 @@ def format_summary(summary: Mapping) -> str:
         "none_verdict_in_no_effect_cases": "verdict 'none' (no-effect cases)",
         "outside_library_unexplained": "effects outside the library -> 'unexplained' (detectable)",
         "outside_library_wrong_name": "effects outside the library given a library name",
+        "outside_mimicked_by_library": "outside effects a library effect reproduces (design) -> a library name",
         "final_rms_within_1.2_noise": "final rms within 1.2 x noise (right effect named)",
         "parameter_covered": "true parameter inside the 95 % interval (right effect named)",
         "confounded_by_design_reported": "confounded by design -> verdict 'confounded'",

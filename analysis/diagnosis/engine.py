@@ -32,6 +32,7 @@ from .whiteness import find_outliers, robust_sigma
 OUTLIER_THRESHOLD = 5.0   # noise standard deviations off a local fit through the neighbours
 OUTLIER_PASSES = 3        # the ladder is run again (at most this often in all) when new outliers show
 OUTLIER_SHARE = 0.05      # at most this share of the components is left out as outliers
+OUTLIER_SHARE_UNORDERED = 0.01   # ... when a series has no order (no neighbours to judge a point by)
 
 
 def load_experiment(case) -> Experiment:
@@ -57,7 +58,11 @@ def _outliers(experiment, residuals, groups, flagged) -> np.ndarray:
     ordered = getattr(experiment, "ordered", True)
     sigma = experiment.sigma or robust_sigma(residuals, groups, ~flagged, ordered=ordered)
     out = find_outliers(residuals, groups, sigma, threshold=OUTLIER_THRESHOLD, known=flagged, ordered=ordered)
-    return out if out.sum() <= max(2, OUTLIER_SHARE * out.size) else flagged
+    return out if out.sum() <= max(2, _share(experiment) * out.size) else flagged
+
+
+def _share(experiment) -> float:
+    return OUTLIER_SHARE if getattr(experiment, "ordered", True) else OUTLIER_SHARE_UNORDERED
 
 
 def _model_outliers(experiment, model: ModelFit, flagged) -> np.ndarray:
@@ -70,15 +75,16 @@ def _model_outliers(experiment, model: ModelFit, flagged) -> np.ndarray:
     used = ~flagged
     scale = 1.4826 * float(np.median(np.abs(r[used])))
     J = model.fit.jacobian
-    if J is None or not scale <= 1.5 * sigma:
+    if not scale <= 1.5 * sigma:
         return flagged
-    J = np.asarray(J, dtype=float)
-    q, _ = np.linalg.qr(J[used]) if J.shape[1] else (np.zeros((used.sum(), 0)), None)
     h = np.zeros(r.size)
-    h[used] = np.sum(q * q, axis=1)
+    if J is not None:          # without a Jacobian the leverage is taken as 0 (conservative)
+        J = np.asarray(J, dtype=float)
+        q, _ = np.linalg.qr(J[used]) if J.shape[1] else (np.zeros((used.sum(), 0)), None)
+        h[used] = np.sum(q * q, axis=1)
     z = np.abs(r) / (sigma * np.sqrt(np.clip(1.0 - h, 1e-6, None)))
     out = flagged | (z > OUTLIER_THRESHOLD)
-    return out if out.sum() <= max(2, OUTLIER_SHARE * r.size) else flagged
+    return out if out.sum() <= max(2, _share(experiment) * r.size) else flagged
 
 
 def _ladder(experiment, added_by_user, pool, flagged, *, auto, max_effects, rank_options, options, say,
@@ -178,7 +184,17 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     rungs, rankings, steps, auto_added, stopped_confounded = ladder
     base = rungs[0].model
     final = rungs[-1].model
-    name, missing, unexplained = verdict(auto_added, final.consistent, stopped_confounded)
+    consistent, notes = final.consistent, []
+    last = rungs[-1]
+    if len(rungs) > 1 and last.added and any(e.id == last.added and e.constrains for e in last.effects):
+        # a restriction trades misfit for parameters by design: whether structure is left that a
+        # missing effect could explain is judged on the model it restricted
+        consistent = rungs[-2].model.consistent
+        if not final.consistent:
+            notes.append(f"the restriction {last.added} leaves a small systematic misfit (rms {final.rms:.4g} "
+                         f"{experiment.unit}; tests failed: {', '.join(final.whiteness.failed())}); "
+                         f"'unexplained' is judged on {rungs[-2].model.label}")
+    name, missing, unexplained = verdict(auto_added, consistent, stopped_confounded)
     outlier_rows = [{"series": experiment.group_label(groups[i]), "index": int(i),
                      "residual": float(base.residuals[i])} for i in np.flatnonzero(flagged)]
     checks = {"base": experiment.checks(base.values, []),
@@ -190,4 +206,4 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
                                   profiles=profiles, correlated_noise=correlated_noise, outliers=outliers,
                                   seed=seed, candidates=None if candidates is None else [
                                       c if isinstance(c, str) else c.id for c in candidates]),
-                     candidates=pool, seconds=time.perf_counter() - t0)
+                     candidates=pool, seconds=time.perf_counter() - t0, notes=notes)

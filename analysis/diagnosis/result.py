@@ -140,6 +140,7 @@ class Diagnosis:
             "checks": self.checks,
             "options": {k: v for k, v in self.options.items()},
             "seconds": self.seconds,
+            "notes": list(self.notes),
             "generator": MARKER,
         }
         return _plain(doc)
@@ -178,6 +179,9 @@ class Diagnosis:
                     f"(rms {self.final.rms:.4g} {unit}, noise {self.noise_rms:.4g} {unit}; failed: {failed})")
         choice = self.final.choices.get(self.verdict)
         named = f"{self.verdict} ({choice})" if choice else self.verdict
+        if not self.final.consistent:     # a restriction, judged on the model it restricted
+            return (f"missing effect: {named}; error {self.base.rms:.4g} -> {self.final.rms:.4g} {unit} "
+                    f"(noise {self.noise_rms:.4g} {unit}) with far fewer parameters; " + "; ".join(self.notes))
         return (f"missing effect: {named}; error {self.base.rms:.4g} -> {self.final.rms:.4g} {unit} "
                 f"(noise {self.noise_rms:.4g} {unit}); the residuals are now consistent with noise")
 

@@ -216,9 +216,16 @@ class DLTExperiment(Experiment):
             w = np.asarray(weights, dtype=float)
             if w.shape != self._groups.shape:
                 raise ValueError(f"weights need {self._groups.size} values, got {w.shape}")
-            off = np.zeros(len(self.obs), dtype=bool)
-            off[self._obs_row[(w.reshape(-1, 2) == 0).any(axis=1)]] = True
-            skip = off
+            out = (w.reshape(-1, 2) == 0).any(axis=1)
+            # an outlier is not left out where its frame would keep fewer than 7 control points
+            # (6 for the calibration and one that control_point_error may take out)
+            slot = self._groups[::2]
+            for g in np.unique(slot[out]):
+                in_slot = slot == g
+                if np.sum(in_slot & ~out) < 7:
+                    out[in_slot] = False
+            skip = np.zeros(len(self.obs), dtype=bool)
+            skip[self._obs_row[out]] = True
         ids = tuple(e.id for e in effects)
         cpe = [e for e in effects if isinstance(e, ControlPointError)]
         others = [e for e in effects if not isinstance(e, ControlPointError)]

@@ -40,7 +40,7 @@ def run_friction_case(point: dict) -> dict:
     t0 = time.perf_counter()
     value = hidden_value(point, lambda e, s: value_for_strength(e, s, design=design, sign=point.get("sign", 1)))
     rms, n = base_misfit(effect, value, design) if effect else base_misfit(None, 0.0, design)
-    sep = distinguishable(effect, value, design) if effect in LIBRARY else True
+    sep = distinguishable(effect, value, design) if effect else True
     setup = time.perf_counter() - t0
     d, t_base = diagnose_written(lambda folder: write_friction_case(
         folder, effect, value, design=design, noise=point.get("noise", "white"), seed=seed,

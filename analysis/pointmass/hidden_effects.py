@@ -6,9 +6,9 @@ every 0.2 m, against the fitted ODE in arc length at 1e-9 on the case's 2 m tabl
 
 Hidden effects: the library's ``velocity_friction`` (mu1), ``reynolds_drag`` (the drop f
 of a crisis at a fixed critical speed) and ``load_friction`` (n); outside the library
-``snow_patch`` (mu times 1 + a on a stretch of other snow in the middle third of the run,
-a piecewise-constant mu in time as in Tab. 6.2) and ``gust`` (the drag area times 1 + a
-for the same stretch: a gust of head wind).  Noise: ``white``, ``correlated`` (AR(1)
+``snow_patch`` (mu times 1 + a on two stretches of other snow, 20-35 % and 65-80 % of
+the run's duration: a piecewise-constant mu in time as in Tab. 6.2) and ``gust`` (the
+drag area times 1 + a over 40-60 % of it: a gust of head wind).  Noise: ``white``, ``correlated`` (AR(1)
 along the measurements, rho = 0.7) or ``outliers`` (white plus two measurements 8-15
 sigma off).
 
@@ -44,7 +44,8 @@ OUTSIDE = ("snow_patch", "gust")
 NOISE_TYPES = ("white", "correlated", "outliers")
 PARAMETER_OF = {"velocity_friction": "mu1", "reynolds_drag": "drag_drop", "load_friction": "load_n"}
 NULL_OF = {"velocity_friction": 0.0, "reynolds_drag": 0.0, "load_friction": 1.0, "snow_patch": 0.0, "gust": 0.0}
-PATCH = (0.35, 0.65)       # the stretch of snow_patch and gust, as fractions of the run's duration
+PATCHES = (0.2, 0.35, 0.65, 0.8)   # snow_patch: mu up on 20-35 % and 65-80 % of the run's duration
+GUST = (0.4, 0.6)                  # gust: the drag area up on 40-60 % of it
 RHO = 0.7
 
 
@@ -131,13 +132,12 @@ def _truth(design: RunDesign, effect: str | None, value: float, duration: float 
         return model, vals
     if effect not in OUTSIDE:
         raise ValueError(f"unknown hidden effect '{effect}'; known: {LIBRARY + OUTSIDE}")
-    breaks = tuple(f * duration for f in PATCH)
     if effect == "snow_patch":
-        model = PointMassModel(geo, friction=PiecewiseFriction(breaks), **kw)
+        model = PointMassModel(geo, friction=PiecewiseFriction(tuple(f * duration for f in PATCHES)), **kw)
         mu = vals.pop("mu")
-        vals.update(mu_1=mu, mu_2=mu * (1.0 + value), mu_3=mu)
+        vals.update(mu_1=mu, mu_2=mu * (1.0 + value), mu_3=mu, mu_4=mu * (1.0 + value), mu_5=mu)
     else:
-        model = PointMassModel(geo, drag=PiecewiseDrag(breaks), **kw)
+        model = PointMassModel(geo, drag=PiecewiseDrag(tuple(f * duration for f in GUST)), **kw)
         cda = vals.pop("cda")
         vals.update(cda_1=cda, cda_2=cda * (1.0 + value), cda_3=cda)
     return model, vals
