@@ -1,17 +1,21 @@
 """The hidden-effect benchmark of the diagnosis (issue 8), on analysis.studies.run_points.
 
-    python benchmarks/bench_diagnosis.py [--workers 2] [--only turn_track|ski_load] [--out DIR]
+    python benchmarks/bench_diagnosis.py [--workers 2] [--only KIND ...] [--out DIR]
 
-Generates 36 turn_track cases (the three library effects at 0.3, 1, 3 and 10 x the
-noise with white, correlated and outlier noise, three designs, 13 no-effect cases,
-three effects outside the library at 3 and 10 x) and 14 ski_load cases (the three
-library effects at 1, 3 and 10 x, three no-effect cases, two effects outside the
-library), with finer numerics than the fitted models (closed-form circles and
-solve_ivp tracks; a 64-element ski against the fitted 24-element one).  Every
-case is written as a case folder and diagnosed from it.  Prints the issue's
-figures, the confusion matrix and the time per case, also as a ratio to the time
-of one base-model fit of the same case measured in the same run; writes every
-record to OUT/records.json.
+Generates cases of all five kinds with finer numerics than the fitted models:
+36 turn_track cases (the three library effects at 0.3, 1, 3 and 10 x the noise with
+white, correlated and outlier noise, three designs, 13 no-effect cases, three effects
+outside the library at 3 and 10 x; closed-form circles and solve_ivp tracks), 14
+ski_load cases (a 64-element ski against the fitted 24-element one), 25 straight_run
+and traverse cases (the DAE at 1e-12 on a 0.2 m profile against the fitted ODE at 1e-8
+on the case's 2 m table; the three friction effects at 1, 3 and 10 x, two designs that
+cannot tell load from speed, six no-effect cases, two effects outside the library) and
+13 dlt cases (pinhole cameras and a distorting lens computed in the camera frame; lens
+distortion and a wrong control point at 0.1, 0.3 and 1 x, smooth camera motion, three
+no-effect cases with hand-held cameras, two effects outside the library).  Every case
+is written as a case folder and diagnosed from it.  Prints the issue's figures, the
+confusion matrix and the time per case, also as a ratio to the time of one base-model
+fit of the same case measured in the same run; writes every record to OUT/records.json.
 """
 from __future__ import annotations
 
@@ -29,20 +33,30 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 from analysis.diagnosis.benchmark import format_summary, run_benchmark, summarize  # noqa: E402
 
 
+KINDS = ("turn_track", "ski_load", "straight_run", "traverse", "dlt")
+
+
+def benchmark_jobs(full: bool = True) -> list:
+    """(name, point function, points) of every kind (straight runs and traverses share one job)."""
+    from analysis.dlt.benchmark_cases import dlt_points, run_dlt_case
+    from analysis.pointmass.benchmark_cases import friction_points, run_friction_case
+    from analysis.track.benchmark_cases import run_turn_case, turn_points
+    from exudyn_models.experiments.ski_load_benchmark_cases import run_ski_load_case, ski_load_points
+
+    return [("turn_track", run_turn_case, turn_points(full=full)),
+            ("ski_load", run_ski_load_case, ski_load_points(full=full)),
+            ("friction", run_friction_case, friction_points(full=full)),
+            ("dlt", run_dlt_case, dlt_points(full=full))]
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--workers", type=int, default=2, help="local Dask workers (0: in this process)")
-    p.add_argument("--only", choices=("turn_track", "ski_load"), help="one kind of case")
+    p.add_argument("--only", nargs="+", choices=KINDS, help="only these kinds of case")
     p.add_argument("--out", default="skisnow-output/bench_diagnosis", help="folder of records.json")
     args = p.parse_args(argv)
-    from analysis.track.benchmark_cases import run_turn_case, turn_points
-
-    jobs = []
-    if args.only in (None, "turn_track"):
-        jobs.append(("turn_track", run_turn_case, turn_points(full=True)))
-    if args.only in (None, "ski_load"):
-        from exudyn_models.experiments.ski_load_benchmark_cases import run_ski_load_case, ski_load_points
-        jobs.append(("ski_load", run_ski_load_case, ski_load_points(full=True)))
+    jobs = [job for job in benchmark_jobs(full=True) if args.only is None or job[0] in args.only
+            or (job[0] == "friction" and {"straight_run", "traverse"} & set(args.only))]
     records, failures = [], []
     t0 = time.perf_counter()
     for kind, function, points in jobs:
@@ -61,6 +75,16 @@ def main(argv=None) -> int:
         print(f"{kind}: a diagnosis costs {ratio:.0f} base-model fits of the same case "
               f"(mean base fit {sum(r['base_fit_seconds'] for r in rs) / len(rs):.2f} s, "
               f"mean case generation {sum(r['setup_seconds'] for r in rs) / len(rs):.1f} s)")
+    print()
+    for kind in KINDS:
+        rs = [r for r in records if r["kind"] == kind]
+        if rs:
+            k = summarize(rs)
+            cells = [f"{name} {k[key][0]}/{k[key][1]}" for name, key in (
+                ("right first", "right_effect_first"), ("none named", "no_effect_named_in_no_effect_cases"),
+                ("outside unexplained", "outside_library_unexplained"), ("rms <= 1.2", "final_rms_within_1.2_noise"),
+                ("covered", "parameter_covered"))]
+            print(f"{kind:<12s} {len(rs):3d} cases: " + ", ".join(cells))
     print(f"wall time {wall:.0f} s for {len(records)} cases; {len(failures)} case(s) failed to run")
     for kind, i, reason in failures:
         print(f"  failed: {kind} point {i}: {reason}")

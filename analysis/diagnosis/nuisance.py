@@ -31,6 +31,7 @@ from typing import Sequence
 
 import numpy as np
 
+from .experiment import _scale
 from .whiteness import series
 
 DRAWS = 4000
@@ -89,11 +90,13 @@ def null_draws(experiment, current, current_effects, effect, *, draws: int = DRA
     if one_sided:
         p = params[defined[0]]
         sign = 1.0 if null[defined[0]] == p.lower else -1.0   # the direction the parameter may move
+    bounds = {n: (params[n].lower, params[n].upper) for n in defined}
+    scales = {n: _scale(params[n]) for n in defined}
     Q0, _ = np.linalg.qr(whiten(np.asarray(J0, dtype=float)[mask]))
     directions = []
     for point in _grid(params, undefined, grid):
         values = {**current.values, **{d: null[d] for d in defined}, **point}
-        A = np.asarray(experiment.jacobian(values, chain, defined), dtype=float)[mask]
+        A = np.asarray(experiment.jacobian(values, chain, defined, bounds=bounds, scales=scales), dtype=float)[mask]
         A = whiten(A)
         A = A - Q0 @ (Q0.T @ A)
         if not np.all(np.isfinite(A)) or np.linalg.norm(A) == 0:

@@ -37,7 +37,8 @@ def run_dlt_case(point: dict) -> dict:
         value = hidden_value(point, lambda e, s: value_for_strength(e, s, design=design, seed=seed,
                                                                    sign=point.get("sign", 1)))
     rms, n = base_misfit(design, effect, value, seed)
-    sep = distinguishable(design, effect, value, seed) if effect else True
+    # a restriction leaves nothing for other effects to explain on noise-free data: distinguishable by design
+    sep = distinguishable(design, effect, value, seed) if effect and effect != "camera_motion" else True
     setup = time.perf_counter() - t0
     d, t_base = diagnose_written(lambda folder: write_dlt_hidden_case(
         folder, effect, value, design=design, noise=point.get("noise", "white"), seed=seed,

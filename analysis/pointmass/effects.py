@@ -67,7 +67,8 @@ LOAD_FRICTION = PointMassEffect(
     id="load_friction", experiments=EXPERIMENTS, slot="friction", law="load",
     parameters=_extra(LoadFriction().parameters, make_friction("constant").parameters),
     null_values=(1.0,), starts=((0.6,), (1.6,)), signature="normal_force",
-    explanation="Friction not proportional to the load, F = mu N (N/N0)^(n-1) with N0 = m g: "
+    explanation="Friction not proportional to the load, F = mu N (N/N0)^(n-1) with N0 = m g instead of "
+                "Coulomb's F = mu N (seed Eq. 2.1): "
                 "the contact area and melt water do not scale with N (seed Sec. 2.3: 'the "
                 "dependence assumed in Eq 2.3 for the load is doubtful').  Off at n = 1.",
     distinguish="a profile where speed and normal force do not rise together (a compression or a crest "

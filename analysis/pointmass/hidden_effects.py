@@ -20,6 +20,9 @@ Designs (:data:`DESIGNS`):
 - ``hollow``: a run with a compression into a flatter section, a roll over a crest and a
   final compression (24 photocells): the normal force rises and falls while the speed
   rises, so that load and speed do not go together;
+- ``bowl``: a run that flattens all along (20 deg to 6 deg) with a curvature falling as
+  1/sqrt(x + 40 m), 12 photocells: the normal force rises with the speed (the profile of the
+  issue's warning, where load and speed friction look alike);
 - ``upright``: the traverse of :mod:`.synthetic` (25 deg slope, 30 deg to the fall line,
   6 s at 50 Hz, 2 cm noise) with a constant drag area 0.65 m^2;
 - ``short``: the same traverse filmed for 4 s at 25 Hz.
@@ -58,17 +61,32 @@ def hollow_slope_deg(x):
 
 
 HOLLOW_LENGTH = 345.0
+BOWL_LENGTH = 340.0
+
+
+def bowl_slope_deg(x):
+    """Slope angle [deg] of the ``bowl`` run: 20 deg flattening along the whole run with a curvature
+    that falls as 1/sqrt(x + 40 m), so that the compression's load m kappa v^2 grows about like the
+    speed (speed and normal force rise together)."""
+    x = np.asarray(x, dtype=float)
+    return 20.0 - np.degrees(0.0015 * 2.0 * math.sqrt(40.0) * (np.sqrt(x + 40.0) - math.sqrt(40.0)))
+
+
+def slope_profile(slope_deg, length: float, spacing: float) -> Profile:
+    """A run of slope angle ``slope_deg(x)`` sampled every ``spacing`` metres (heights integrated on a
+    1 cm grid)."""
+    fine = np.linspace(0.0, length, int(round(length / 0.01)) + 1)
+    dz = -np.tan(np.radians(slope_deg(fine)))
+    z = np.concatenate([[0.0], np.cumsum(0.5 * (dz[1:] + dz[:-1]) * np.diff(fine))])
+    z -= z[-1]
+    n = int(round(length / spacing)) + 1
+    x = np.linspace(0.0, length, n)
+    return Profile(x, np.interp(x, fine, z))
 
 
 def hollow_profile(spacing: float) -> Profile:
-    """The ``hollow`` run sampled every ``spacing`` metres (heights integrated on a 1 cm grid)."""
-    fine = np.linspace(0.0, HOLLOW_LENGTH, int(round(HOLLOW_LENGTH / 0.01)) + 1)
-    dz = -np.tan(np.radians(hollow_slope_deg(fine)))
-    z = np.concatenate([[0.0], np.cumsum(0.5 * (dz[1:] + dz[:-1]) * np.diff(fine))])
-    z -= z[-1]
-    n = int(round(HOLLOW_LENGTH / spacing)) + 1
-    x = np.linspace(0.0, HOLLOW_LENGTH, n)
-    return Profile(x, np.interp(x, fine, z))
+    """The ``hollow`` run sampled every ``spacing`` metres."""
+    return slope_profile(hollow_slope_deg, HOLLOW_LENGTH, spacing)
 
 
 def seed_profile(spacing: float) -> Profile:
@@ -99,6 +117,8 @@ class RunDesign:
         if self.kind == "traverse":
             return InclinedPlane.from_degrees(self.slope_deg, self.traverse_deg)
         spacing = 0.2 if fine else 2.0
+        if self.profile == "bowl":
+            return slope_profile(bowl_slope_deg, BOWL_LENGTH, spacing)
         return hollow_profile(spacing) if self.profile == "hollow" else seed_profile(spacing)
 
 
@@ -109,6 +129,8 @@ DESIGNS = {
                        photocells=tuple(float(x) for x in np.linspace(14.0, 322.0, 24))),
     "hollow": RunDesign("hollow", "straight_run", 1e-4, {"mu": 0.02, "cda": 0.3, "v0": 2.0}, profile="hollow",
                         photocells=tuple(float(x) for x in np.linspace(14.0, 336.0, 24))),
+    "bowl": RunDesign("bowl", "straight_run", 2e-5, {"mu": 0.02, "cda": 0.3, "v0": 2.0}, profile="bowl",
+                      photocells=tuple(float(x) for x in np.linspace(14.0, 330.0, 12))),
     "upright": RunDesign("upright", "traverse", 0.02, {"mu": 0.064, "cda": 0.65, "v0": 0.6}, v_crit=10.5),
     "short": RunDesign("short", "traverse", 0.02, {"mu": 0.064, "cda": 0.65, "v0": 0.6}, duration=4.0, rate=25.0,
                        v_crit=8.0),

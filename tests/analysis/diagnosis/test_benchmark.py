@@ -1,7 +1,10 @@
-"""The fast subset of the hidden-effect benchmark (13 cases; benchmarks/bench_diagnosis.py runs 50).
+"""The fast subset of the hidden-effect benchmark (17 cases of all five kinds; benchmarks/bench_diagnosis.py
+runs 90).
 
 Cases are generated with finer numerics than the fitted models (closed-form circles and
-solve_ivp tracks; a 64-element ski against the fitted 12-element one), written as case folders,
+solve_ivp tracks; a 64-element ski against the fitted 12-element one; the DAE at 1e-12 on a
+0.2 m profile against the fitted ODE on the case's 2 m table; a camera-frame projection through
+a distorting lens against the DLT), written as case folders,
 diagnosed from their folders through analysis.studies.run_points, and held to the issue's
 targets: the right effect first in >= 90 % of the detectable cases, no effect named in >= 90 %
 of the no-effect cases, effects outside the library "unexplained", the error after adding the
@@ -10,6 +13,8 @@ effect within 1.2 x the noise, the effect's parameter inside its 95 % interval.
 import pytest
 
 from analysis.diagnosis.benchmark import confusion_text, format_summary, run_benchmark, summarize
+from analysis.dlt.benchmark_cases import dlt_points, run_dlt_case
+from analysis.pointmass.benchmark_cases import friction_points, run_friction_case
 from analysis.track.benchmark_cases import run_turn_case, turn_points
 from exudyn_models.experiments.ski_load_benchmark_cases import run_ski_load_case, ski_load_points
 
@@ -18,8 +23,10 @@ from exudyn_models.experiments.ski_load_benchmark_cases import run_ski_load_case
 def records():
     turn, fails_t, _ = run_benchmark(run_turn_case, turn_points(full=False), workers=0, progress=False)
     ski, fails_s, _ = run_benchmark(run_ski_load_case, ski_load_points(full=False), workers=0, progress=False)
-    assert fails_t == [] and fails_s == []
-    return turn + ski
+    fric, fails_f, _ = run_benchmark(run_friction_case, friction_points(full=False), workers=0, progress=False)
+    dlt, fails_d, _ = run_benchmark(run_dlt_case, dlt_points(full=False), workers=0, progress=False)
+    assert fails_t == [] and fails_s == [] and fails_f == [] and fails_d == []
+    return turn + ski + fric + dlt
 
 
 def fraction(pair):
@@ -31,7 +38,7 @@ def test_subset_has_at_least_ten_cases_of_every_kind_of_truth(records):
     assert len(records) >= 10
     kinds = {(r["kind"], r["truth"] == "none", r["in_library"]) for r in records}
     assert ("turn_track", True, True) in kinds and ("turn_track", False, False) in kinds
-    assert {r["kind"] for r in records} == {"turn_track", "ski_load"}
+    assert {r["kind"] for r in records} == {"turn_track", "ski_load", "straight_run", "traverse", "dlt"}
 
 
 def test_issue_targets_on_the_subset(records):

@@ -23,11 +23,14 @@ def test_effect_checks_its_null_values_and_starts():
         Effect("", ("turn_track",))
 
 
-def test_the_checkout_entry_points_register_both_domains():
+def test_the_checkout_entry_points_register_all_five_kinds():
     names = {ep.name: ep.value for ep in checkout_entry_points("skisnow.experiments", PYPROJECT)}
-    assert {"turn_track": "analysis.track.experiment",
-            "ski_load": "exudyn_models.experiments.ski_load"}.items() <= names.items()
-    assert {"turn_track", "ski_load"} <= set(experiment_kinds())
+    assert {"turn_track": "analysis.track.experiment", "ski_load": "exudyn_models.experiments.ski_load",
+            "straight_run": "analysis.pointmass.diagnosis", "traverse": "analysis.pointmass.diagnosis",
+            "dlt": "analysis.dlt.diagnosis"}.items() <= names.items()
+    assert {"turn_track", "ski_load", "straight_run", "traverse", "dlt"} <= set(experiment_kinds())
+    assert [e.id for e in effects_for("dlt")] == ["lens_distortion", "camera_motion", "control_point_error"]
+    assert [e.id for e in effects_for("traverse")] == ["velocity_friction", "reynolds_drag", "load_friction"]
     assert [e.id for e in effects_for("turn_track")][:3] == ["penetration", "effective_radius", "sideslip"]
     assert {e.id for e in effects_for("ski_load")} >= {"nonlinear_snow", "hypoplastic_snow", "stiffness_scale"}
 

@@ -4,7 +4,8 @@ import pytest
 from analysis.cases import load_case
 from analysis.diagnosis import effects_for, experiment_factory, get_effect
 from analysis.fitting import Parameter
-from analysis.pointmass import EFFECTS, StraightRun, Traverse
+from analysis.pointmass import EFFECTS, StraightRun
+from analysis.pointmass.diagnosis import FrictionExperiment
 from analysis.pointmass.synthetic import straight_run_case
 
 
@@ -12,8 +13,8 @@ def test_effects_are_registered_for_both_kinds():
     for kind in ("straight_run", "traverse"):
         ids = {e.id for e in effects_for(kind)}
         assert {"velocity_friction", "reynolds_drag", "load_friction"} <= ids
-    assert experiment_factory("straight_run") == StraightRun.from_case
-    assert experiment_factory("traverse") == Traverse.from_case
+    assert experiment_factory("straight_run") == FrictionExperiment.from_case
+    assert experiment_factory("traverse") == FrictionExperiment.from_case
     eff = get_effect("reynolds_drag")
     assert [p.name for p in eff.parameters] == ["drag_drop", "v_crit"]
     assert all(isinstance(p, Parameter) and p.lower <= p.start <= p.upper for e in EFFECTS.values()
