@@ -28,7 +28,7 @@ from __future__ import annotations
 import math
 from dataclasses import replace
 from math import comb
-from typing import Mapping, Sequence
+from typing import Sequence
 
 import numpy as np
 from scipy import stats

@@ -19,7 +19,6 @@ for :mod:`analysis.diagnosis`:
 """
 from __future__ import annotations
 
-import math
 from typing import Mapping, Sequence
 
 import numpy as np

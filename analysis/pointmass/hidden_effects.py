@@ -36,6 +36,7 @@ from pathlib import Path
 import numpy as np
 
 from ..cases import write_case
+from ..diagnosis.whiteness import draw_noise
 from .forces import PiecewiseDrag, PiecewiseFriction
 from .geometry import InclinedPlane, Profile
 from .model import PointMassModel
@@ -191,21 +192,12 @@ def exact_data(effect: str | None, value: float, design: RunDesign) -> np.ndarra
     return np.asarray(_solve(design, *_truth(design, effect, value, duration)), dtype=float)
 
 
-def _ar1(n: int, rho: float, rng) -> np.ndarray:
-    e = rng.standard_normal(n)
-    x = np.empty(n)
-    x[0] = e[0]
-    for t in range(1, n):
-        x[t] = rho * x[t - 1] + math.sqrt(1.0 - rho * rho) * e[t]
-    return x
-
-
 def noisy(exact: np.ndarray, sigma: float, noise: str, rng) -> tuple[np.ndarray, list[int]]:
     """The data with noise of the given type; (values, indices of the outliers)."""
     if noise not in NOISE_TYPES:
         raise ValueError(f"unknown noise type '{noise}'; known: {NOISE_TYPES}")
     n = exact.size
-    e = _ar1(n, RHO, rng) if noise == "correlated" else rng.standard_normal(n)
+    e = draw_noise(np.zeros(n, dtype=int), 1.0, RHO if noise == "correlated" else 0.0, rng)
     out = exact + sigma * e
     chosen: list[int] = []
     if noise == "outliers":

@@ -8,6 +8,7 @@ minus model, in the units of the measurement (s or m).
 """
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass, field, fields
 from typing import Any, Mapping, Sequence
@@ -86,6 +87,14 @@ class PointMassExperiment:
     def with_data(self, data) -> "PointMassExperiment":
         """A copy of this experiment whose measured values (flattened, in residual order) are ``data``
         (simulated data for a parametric bootstrap; geometry and constants unchanged)."""
+        data = np.array(data, dtype=float).ravel()
+        if data.size != self.data.size:
+            raise ValueError(f"{self.describe()}: {data.size} values for {self.data.size} measurements")
+        new = copy.copy(self)
+        new._set_data(data)
+        return new
+
+    def _set_data(self, data: np.ndarray) -> None:
         raise NotImplementedError
 
     def simulate(self, model: PointMassModel, p, sensitivities: bool = True, rtol: float | None = None

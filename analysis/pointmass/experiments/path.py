@@ -7,8 +7,6 @@ x, y and z of every frame in turn [m]; d r/dp = r'(q) dq/dp.
 """
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 
 from ..geometry import Track3D
@@ -41,13 +39,8 @@ class PathRun(PointMassExperiment):
         self.times = t
         self.positions = X
 
-    def with_data(self, data):
-        data = np.asarray(data, dtype=float)
-        if data.size != self.data.size:
-            raise ValueError(f"{self.describe()}: {data.size} values for {self.data.size} measurements")
-        new = copy.copy(self)
-        new.positions = data.reshape(-1, 3).copy()
-        return new
+    def _set_data(self, data):
+        self.positions = data.reshape(-1, 3)
 
     @property
     def data(self) -> np.ndarray:

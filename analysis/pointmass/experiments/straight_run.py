@@ -7,8 +7,6 @@ dt_i/dp = -(dx/dp)/(dx/dt) at the crossing (from the variational equations).
 """
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 
 from ...cases import Case, CaseError
@@ -67,13 +65,8 @@ class StraightRun(PointMassExperiment):
                    sigma_t=case.noise.get("sigma_t"), title=case.title, times_table=times,
                    source=str(case.folder))
 
-    def with_data(self, data):
-        data = np.asarray(data, dtype=float)
-        if data.size != self.data.size:
-            raise ValueError(f"{self.describe()}: {data.size} values for {self.data.size} measurements")
-        new = copy.copy(self)
-        new.times = data.copy()
-        return new
+    def _set_data(self, data):
+        self.times = data
 
     @property
     def data(self) -> np.ndarray:

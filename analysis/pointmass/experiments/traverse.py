@@ -6,8 +6,6 @@ variational equations (Eq. 2.26-2.28).
 """
 from __future__ import annotations
 
-import copy
-
 import numpy as np
 
 from ...cases import Case, CaseError
@@ -62,13 +60,8 @@ class Traverse(PointMassExperiment):
                    sigma_s=case.noise.get("sigma_s"), title=case.title, positions_table=table,
                    source=str(case.folder))
 
-    def with_data(self, data):
-        data = np.asarray(data, dtype=float)
-        if data.size != self.data.size:
-            raise ValueError(f"{self.describe()}: {data.size} values for {self.data.size} measurements")
-        new = copy.copy(self)
-        new.positions = data.copy()
-        return new
+    def _set_data(self, data):
+        self.positions = data
 
     @property
     def data(self) -> np.ndarray:
