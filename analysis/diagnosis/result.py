@@ -140,6 +140,7 @@ class Diagnosis:
             "checks": self.checks,
             "options": {k: v for k, v in self.options.items()},
             "seconds": self.seconds,
+            "notes": list(self.notes),
             "generator": MARKER,
         }
         return _plain(doc)
@@ -176,7 +177,12 @@ class Diagnosis:
             failed = ", ".join(self.final.whiteness.failed()) or "tests"
             return (f"unexplained: structure remains in the residuals{extra} that no library effect removes "
                     f"(rms {self.final.rms:.4g} {unit}, noise {self.noise_rms:.4g} {unit}; failed: {failed})")
-        return (f"missing effect: {self.verdict}; error {self.base.rms:.4g} -> {self.final.rms:.4g} {unit} "
+        choice = self.final.choices.get(self.verdict)
+        named = f"{self.verdict} ({choice})" if choice else self.verdict
+        if not self.final.consistent:     # a restriction, judged on the model it restricted
+            return (f"missing effect: {named}; error {self.base.rms:.4g} -> {self.final.rms:.4g} {unit} "
+                    f"(noise {self.noise_rms:.4g} {unit}) with far fewer parameters; " + "; ".join(self.notes))
+        return (f"missing effect: {named}; error {self.base.rms:.4g} -> {self.final.rms:.4g} {unit} "
                 f"(noise {self.noise_rms:.4g} {unit}); the residuals are now consistent with noise")
 
     def summary(self) -> str:

@@ -39,6 +39,9 @@ class PathRun(PointMassExperiment):
         self.times = t
         self.positions = X
 
+    def _set_data(self, data):
+        self.positions = data.reshape(-1, 3)
+
     @property
     def data(self) -> np.ndarray:
         return self.positions.ravel()

@@ -65,6 +65,9 @@ class StraightRun(PointMassExperiment):
                    sigma_t=case.noise.get("sigma_t"), title=case.title, times_table=times,
                    source=str(case.folder))
 
+    def _set_data(self, data):
+        self.times = data
+
     @property
     def data(self) -> np.ndarray:
         return self.times

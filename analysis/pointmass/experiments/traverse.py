@@ -60,6 +60,9 @@ class Traverse(PointMassExperiment):
                    sigma_s=case.noise.get("sigma_s"), title=case.title, positions_table=table,
                    source=str(case.folder))
 
+    def _set_data(self, data):
+        self.positions = data
+
     @property
     def data(self) -> np.ndarray:
         return self.positions
