@@ -68,8 +68,8 @@ def solve_settled(system: SnowContactSystem, guess: np.ndarray, *, tolerance: fl
     s.staticSolver.verboseMode = 0
     s.solution.file.write = False
     s.solution.sensors.active = False
-    s.displayStatistics = False
-    s.displayComputationTime = False
+    s.show.statistics = False
+    s.show.computationTime = False
     system.static_solve = True
     try:
         ok = system.mbs.SolveStatic(s)

@@ -457,6 +457,6 @@ def solver_settings(step: float, *, spectral_radius: float = 0.5, newton_toleran
     ti.newton.maxIterations = 25
     s.show.computationTime = False
     s.show.statistics = False
-    s.displayStatistics = False
-    s.displayComputationTime = False
+    s.show.statistics = False
+    s.show.computationTime = False
     return s
