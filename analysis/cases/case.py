@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Mapping
 
+from ..constants import G
 from .tables import CaseError, Table, read_table
 
 
@@ -50,7 +51,7 @@ class KindSpec:
     positive_known: tuple[str, ...] = ()
 
 
-G_DEFAULT = 9.806  # m/s^2, the seed's value (Sec. 5.2)
+G_DEFAULT = G  # m/s^2, the seed's value (Sec. 5.2)
 
 KINDS: dict[str, KindSpec] = {
     "straight_run": KindSpec(

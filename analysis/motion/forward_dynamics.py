@@ -15,6 +15,7 @@ from typing import Callable, Mapping
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..constants import G
 from .segments import LinkedSegments, rotate, rotate_derivative
 
 RootMotion = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray, float, float, float]]
@@ -56,7 +57,7 @@ class Simulation:
 class ForwardDynamics:
     """Integrate the model with the root driven by ``root_motion`` and joint torques ``torque``."""
 
-    def __init__(self, model: LinkedSegments, root_motion: RootMotion, torque: TorqueLaw, *, g: float = 9.806):
+    def __init__(self, model: LinkedSegments, root_motion: RootMotion, torque: TorqueLaw, *, g: float = G):
         self.model, self.root_motion, self.torque, self.g = model, root_motion, torque, g
         self.order = model.order()
         self.free = [s for s in self.order if s != model.root]          # one angle each

@@ -28,10 +28,12 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from .. import constants
+
 from .segments import LinkedSegments, rotate, rotate_derivative
 from .smoothing import smooth_trajectories
 
-G_DEFAULT = 9.806
+G_DEFAULT = constants.G
 
 # seed Tab. 3.2: extremes of the resultant knee loads during skiing [N, N m] (None: not reported)
 SEED_TABLE_3_2 = {

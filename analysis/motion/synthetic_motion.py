@@ -15,6 +15,7 @@ from typing import Mapping
 
 import numpy as np
 
+from ..constants import G
 from .anthropometry import EXAMPLE_MEASURES, Anthropometry
 from .forward_dynamics import ForwardDynamics, Simulation
 from .segments import LinkedSegments, rotate
@@ -73,7 +74,7 @@ def static_torques(model: LinkedSegments, y: np.ndarray, g: float) -> np.ndarray
 
 def landing(model: LinkedSegments | None = None, *, rate: float = 180.0, t_start: float = -0.2,
             t_end: float = 0.8, posture: Mapping[str, float] = LANDING_POSTURE,
-            gains: Mapping[str, tuple[float, float]] = GAINS, g: float = 9.806, **root_options) -> Simulation:
+            gains: Mapping[str, tuple[float, float]] = GAINS, g: float = G, **root_options) -> Simulation:
     """Forward-simulated landing sampled at ``rate`` Hz (the seed's 180 Hz video)."""
     model = model or Anthropometry(EXAMPLE_MEASURES).skier()
     root = landing_root_motion(**root_options)

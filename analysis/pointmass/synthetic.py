@@ -24,6 +24,7 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..cases import write_case
+from ..constants import G
 from .geometry import InclinedPlane, Profile, QuadraticSurface, Track3D
 from .model import PointMassModel
 from .solvers import solve_dae
@@ -70,7 +71,7 @@ def exact_photocell_times(model: PointMassModel, values: Mapping[str, float], ph
 
 def straight_run_data(*, values: Mapping[str, float] | None = None, friction=None, drag=None,
                       effects: Sequence[str] = (), mass: float = 88.0, air_density: float = 1.05,
-                      g: float = 9.806, photocells: Sequence[float] = PHOTOCELLS):
+                      g: float = G, photocells: Sequence[float] = PHOTOCELLS):
     """(profile table x, z; photocell x; exact times) of the synthetic run."""
     truth = _model(run_profile(0.2), mass, air_density, g, friction, drag, effects)
     vals = {**STRAIGHT_RUN_TRUTH, **(values or {})}
@@ -134,7 +135,7 @@ def traverse_case(folder, *, values: Mapping[str, float] | None = None, friction
     """Write a synthetic traverse case (positions.csv at ``rate`` Hz for ``duration`` s)."""
     vals = {**(TRAVERSE_TRUTH if drag == "crisis" else {"mu": 0.064, "cda": 0.65, "v0": 0.6}), **(values or {})}
     plane = InclinedPlane.from_degrees(slope_deg, traverse_deg)
-    truth = _model(plane, mass, air_density, 9.806, friction, drag, effects)
+    truth = _model(plane, mass, air_density, G, friction, drag, effects)
     times = np.arange(int(round(duration * rate)) + 1) / rate
     s = exact_traverse_positions(truth, vals, times)
     s_noisy = add_noise(s, sigma_s, np.random.default_rng(seed))

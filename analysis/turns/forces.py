@@ -20,9 +20,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..constants import G
 from ._checks import angle_array, nonnegative_array, positive_array
 
-G_SEED = 9.806
+G_SEED = G
 """Gravitational acceleration used throughout the seed [m/s^2] (Sec. 5.2)."""
 
 

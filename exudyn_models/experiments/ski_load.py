@@ -35,6 +35,7 @@ import exudyn as exu
 import numpy as np
 
 from analysis.cases import Case, CaseError
+from analysis.constants import G
 from analysis.diagnosis import Effect, register_effect, register_experiment
 from analysis.diagnosis.experiment import Experiment
 from analysis.fitting import Parameter
@@ -243,7 +244,7 @@ class SkiLoadExperiment(Experiment):
             t = math.tan(self.edge_angle)
             line = np.where(ep < 2 * w * t, ep ** 2 / (2 * t), 2 * w * (ep - w * t))
         integral = float(np.trapezoid(line, x)) if x.size > 1 else 0.0
-        load = step.Fz + self.ski.mass * 9.806 * math.cos(self.edge_angle)
+        load = step.Fz + self.ski.mass * G * math.cos(self.edge_angle)
         k = load / integral if integral > 0 else 1e7
         return float(np.clip(k, 2e5, 5e10))
 

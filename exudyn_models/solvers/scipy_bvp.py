@@ -28,6 +28,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_bvp
 
+from ..constants import G
 from ..ski import Ski
 from ..snow import ElasticSnow
 from .running_surface import RunningSurface
@@ -103,7 +104,7 @@ class SeedBVP:
     """The seed's beam-on-snow problem for one ski and elastic snow, solved with scipy."""
 
     def __init__(self, ski: Ski, snow: ElasticSnow, *, boot_half_length: float = 0.15,
-                 dead_load: bool = True, g: float = 9.806, nodes: int = 200, tol: float = 1e-4):
+                 dead_load: bool = True, g: float = G, nodes: int = 200, tol: float = 1e-4):
         if not isinstance(snow, ElasticSnow):
             raise TypeError(f"SeedBVP implements the seed's closed forms for ElasticSnow only, got {snow.describe()}")
         self.ski, self.snow, self.k, self.two_sided = ski, snow, snow.k, snow.two_sided

@@ -8,7 +8,7 @@ out of a failure.
 """
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -35,10 +35,8 @@ class StaticSolution:
     q: np.ndarray                  # displacement coordinates of the beam nodes
     load: BootLoad
     edge_angle: float
-    newton_iterations: int = 0
     stations: int = 401
     width_samples: int = 41
-    info: dict = field(default_factory=dict)
     # what the solve used, kept so that reading the solution later (after the system has been
     # solved again) still describes this state: the law at this edge angle and the snow's memory
     law: object = None

@@ -10,6 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 from ..geometry import Track3D
+from ...constants import G
 from .base import PointMassExperiment
 
 
@@ -21,7 +22,7 @@ class PathRun(PointMassExperiment):
     unit = "m"
 
     def __init__(self, track: Track3D, times, positions, *, mass: float, air_density: float,
-                 g: float = 9.806, sigma: float | None = None, title: str = "", source: str = ""):
+                 g: float = G, sigma: float | None = None, title: str = "", source: str = ""):
         super().__init__(track, mass=mass, air_density=air_density, g=g, sigma=sigma, title=title,
                          source=source)
         t = np.asarray(times, dtype=float)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...constants import G
 from ...cases import Case, CaseError
 from ..geometry import Profile
 from ..solvers import LeftSurfaceError, NotReachedError, solve_ode
@@ -23,7 +24,7 @@ class StraightRun(PointMassExperiment):
     unit = "s"
 
     def __init__(self, profile: Profile, photocell_x, times, *, mass: float, air_density: float,
-                 g: float = 9.806, sigma_t: float | None = None, title: str = "", times_table=None,
+                 g: float = G, sigma_t: float | None = None, title: str = "", times_table=None,
                  source: str = ""):
         super().__init__(profile, mass=mass, air_density=air_density, g=g, sigma=sigma_t,
                          title=title, source=source)

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from ...constants import G
 from ...cases import Case, CaseError
 from ..geometry import InclinedPlane
 from .base import PointMassExperiment
@@ -21,7 +22,7 @@ class Traverse(PointMassExperiment):
     unit = "m"
 
     def __init__(self, plane: InclinedPlane, times, positions, *, mass: float, air_density: float,
-                 g: float = 9.806, sigma_s: float | None = None, title: str = "", positions_table=None,
+                 g: float = G, sigma_s: float | None = None, title: str = "", positions_table=None,
                  source: str = ""):
         super().__init__(plane, mass=mass, air_density=air_density, g=g, sigma=sigma_s,
                          title=title, source=source)
