@@ -49,7 +49,7 @@ def benchmark_jobs(full: bool = True) -> list:
     from analysis.dlt.benchmark_cases import dlt_points, run_dlt_case
     from analysis.pointmass.benchmark_cases import friction_points, run_friction_case
     from analysis.track.benchmark_cases import run_turn_case, turn_points
-    from exudyn_models.experiments.ski_load_benchmark_cases import run_ski_load_case, ski_load_points
+    from exudyn_models.ski_load.benchmark_cases import run_ski_load_case, ski_load_points
 
     return [("turn_track", run_turn_case, turn_points(full=full)),
             ("ski_load", run_ski_load_case, ski_load_points(full=full)),

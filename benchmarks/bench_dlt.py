@@ -29,11 +29,11 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from analysis.dlt import calibrate as cal                         # noqa: E402
+from analysis.dlt import linear_calibration as cal                         # noqa: E402
 from analysis.dlt import model, rig                               # noqa: E402
 from analysis.dlt.calibrator import Calibrator                    # noqa: E402
 from analysis.dlt.observations import Observations                # noqa: E402
-from analysis.dlt.reconstruct import reconstruct                  # noqa: E402
+from analysis.dlt.linear_reconstruction import reconstruct                  # noqa: E402
 from analysis.dlt.reconstructor import Reconstructor              # noqa: E402
 from analysis.dlt.scaling import Scaling                          # noqa: E402
 

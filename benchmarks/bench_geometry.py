@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 from scipy.optimize import minimize  # noqa: E402
 
 from analysis.track import algebraic_residuals, fit_circle_algebraic, fit_circle_geometric, smooth_track  # noqa: E402
-from analysis.turns import solve_skiing_equation, solve_skiing_equation_angulation  # noqa: E402
+from analysis.howe import solve_skiing_equation, solve_skiing_equation_angulation  # noqa: E402
 from exudyn_models.ski.cross_section import section, ski_from_layers  # noqa: E402
 from exudyn_models.ski.presets import example_layers  # noqa: E402
 

@@ -29,7 +29,7 @@ COMMAND_MODULES = [
     "dlt",
     "diagnose",
     "demo",
-    "dynamics",
+    "sledge",
 ]
 
 USER_ERRORS = (ValueError, FileNotFoundError, FileExistsError, NotADirectoryError, IsADirectoryError,

@@ -53,7 +53,7 @@ class ModelFit:
         return int(self.mask.sum())
 
     @property
-    def k(self) -> float:
+    def n_parameters(self) -> float:
         """Fitted parameters: those listed, or the solver's own count (``extra["n_parameters"]``,
         possibly effective degrees of freedom)."""
         return fitted_parameters(self.fit)
@@ -75,7 +75,7 @@ class ModelFit:
     @property
     def n_scored(self) -> int:
         """Parameters counted by AIC/BIC: fitted model parameters plus noise parameters."""
-        return self.k + self.noise.n_parameters
+        return self.n_parameters + self.noise.n_parameters
 
     @property
     def aic(self) -> float:
@@ -174,7 +174,7 @@ def evaluate_model(experiment, effects: Sequence[Effect], *, starts: Sequence[Ma
     estimates = noise_aware_estimates(best, groups, mask, noise, bounds)
     loo = loo_rms(best.jacobian, residuals, groups, mask, [n in local for n in best.names],
                   [local.get(n) for n in best.names])
-    report = whiteness(residuals, groups, k=fitted_parameters(best), noise=noise, mask=mask, alpha=alpha,
+    report = whiteness(residuals, groups, n_parameters=fitted_parameters(best), noise=noise, mask=mask, alpha=alpha,
                        ordered=ordered, blocks=getattr(experiment, "blocks", None))
     return ModelFit(effects=ids, fit=best, values=values, residuals=residuals, mask=mask, noise=noise,
                     estimates=estimates, local=local, loo_rms=loo, whiteness=report, starts=runs, notes=notes,

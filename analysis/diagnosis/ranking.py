@@ -244,7 +244,7 @@ def copies(current: ModelFit, model: ModelFit, effect: Effect) -> int:
     """How many copies of the effect's parameters the fit added (one per camera for ``k1[cam]``),
     from the number of parameters it added."""
     k = len(effect.parameters)
-    added = model.k - current.k
+    added = model.n_parameters - current.n_parameters
     if k == 0 or added <= k:
         return 1
     m = added / k
@@ -285,7 +285,7 @@ def score(current: ModelFit, model: ModelFit, effect: Effect, chain: Sequence[Ef
 def _score_restriction(current: ModelFit, model: ModelFit, effect: Effect, chain) -> EffectScore:
     """A restriction: LR = 2 (l_current - l_restricted), chi-square with the parameters saved."""
     lr = max(0.0, 2.0 * (current.loglik - model.loglik))
-    saved = current.k - model.k
+    saved = current.n_parameters - model.n_parameters
     p = float(chi2_sf(lr, saved)) if saved > 0 else 1.0
     how = (f"reversed likelihood-ratio test of the restriction ({saved:.1f} parameters fewer; a large p: "
            "the data agree with it)")

@@ -290,7 +290,7 @@ def runs_test(x, labels) -> tuple[float, float]:
     return z, float(norm_cdf(z))
 
 
-def variance_test(r, sigma: float, k: int, rho: float = 0.0, mask=None) -> tuple[float, float]:
+def variance_test(r, sigma: float, n_parameters: int, rho: float = 0.0, mask=None) -> tuple[float, float]:
     """(ratio, p): sum r^2 / sigma^2 against (n - k) degrees of freedom; p is the upper tail.
 
     White noise: chi-square.  AR(1) noise: normal approximation with the variance
@@ -301,7 +301,7 @@ def variance_test(r, sigma: float, k: int, rho: float = 0.0, mask=None) -> tuple
         r = r[mask]
     n = r.size
     t = float(r @ r) / sigma ** 2
-    dof = max(n - k, 1)
+    dof = max(n - n_parameters, 1)
     if rho < 1e-6:
         return t / dof, float(chi2_sf(t, dof))
     sd = math.sqrt(2.0 * n * (1 + rho * rho) / (1 - rho * rho))
@@ -332,9 +332,9 @@ class WhitenessReport:
                 "tests": {k: dict(v) for k, v in self.tests.items()}}
 
 
-def block_tests(r, blocks, *, k: float, noise: NoiseFit, mask=None) -> dict[str, dict]:
+def block_tests(r, blocks, *, n_parameters: float, noise: NoiseFit, mask=None) -> dict[str, dict]:
     """One variance test per block of components (``blocks``: a label per component, the first
-    label met is the main block).  The main block is tested with the model's ``k`` parameters,
+    label met is the main block).  The main block is tested with the model's ``n_parameters`` fitted parameters,
     every further block with none (the few parameters fitted to it alone are neglected: the
     test is then slightly conservative); with sigma unknown the main block has no test and a
     further block is compared with it: F = (S_b / n_b) / (S_0 / (n_0 - k)), upper tail."""
@@ -349,14 +349,14 @@ def block_tests(r, blocks, *, k: float, noise: NoiseFit, mask=None) -> dict[str,
         n = int(sel.sum())
         if n == 0:
             continue
-        kb = k if i == 0 else 0
+        kb = n_parameters if i == 0 else 0
         name = "variance" if i == 0 else f"variance[{label}]"
         if noise.sigma_known:
             ratio, p = variance_test(r[sel], noise.sigma, kb, noise.rho)
             out[name] = {"statistic": ratio, "p_value": p, "n": n,
                          "what": f"{label}: sum of squared residuals / (sigma^2 (n - k)); near 1 for noise"}
         elif i > 0:
-            d0 = max(int(main.sum()) - k, 1)
+            d0 = max(int(main.sum()) - n_parameters, 1)
             f = (float(r[sel] @ r[sel]) / n) / max(float(r[main] @ r[main]) / d0, 1e-300)
             out[name] = {"statistic": f, "p_value": float(f_sf(f, n, d0)), "n": n,
                          "what": f"{label}: mean square over the {labels[0]}' (F test, sigma unknown); near 1 "
@@ -364,10 +364,10 @@ def block_tests(r, blocks, *, k: float, noise: NoiseFit, mask=None) -> dict[str,
     return out
 
 
-def whiteness(r, groups, *, k: int, noise: NoiseFit, mask=None, alpha: float = 0.01,
+def whiteness(r, groups, *, n_parameters: int, noise: NoiseFit, mask=None, alpha: float = 0.01,
               lags: int | None = None, ordered: bool = True, blocks=None) -> WhitenessReport:
     """Variance (sigma known), Ljung-Box and runs tests of the residuals ``r`` of a model
-    with ``k`` fitted parameters, under the noise model ``noise``.  ``ordered`` False (the
+    with ``n_parameters`` fitted parameters, under the noise model ``noise``.  ``ordered`` False (the
     components of a series have no natural order): the variance test only.  ``blocks`` (a
     label per component): one variance test per block (:func:`block_tests`)."""
     r = np.asarray(r, dtype=float)
@@ -377,9 +377,9 @@ def whiteness(r, groups, *, k: int, noise: NoiseFit, mask=None, alpha: float = 0
         lags = int(min(10, max(1, np.median(lengths) // 4))) if lengths else 1
     report = WhitenessReport(noise=noise, alpha=alpha)
     if blocks is not None and len(set(np.asarray(blocks).tolist())) > 1:
-        report.tests.update(block_tests(r, blocks, k=k, noise=noise, mask=mask))
+        report.tests.update(block_tests(r, blocks, n_parameters=n_parameters, noise=noise, mask=mask))
     elif noise.sigma_known:
-        ratio, p = variance_test(r, noise.sigma, k, noise.rho, mask)
+        ratio, p = variance_test(r, noise.sigma, n_parameters, noise.rho, mask)
         report.tests["variance"] = {"statistic": ratio, "p_value": p,
                                     "what": "sum of squared residuals / (sigma^2 (n - k)); near 1 for noise"}
     if not ordered:

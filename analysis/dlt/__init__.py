@@ -12,16 +12,16 @@ Batched building blocks: :func:`calibrate_batch` (module ``calibrate``),
 A whole recording: :class:`Calibrator`, :class:`Reconstructor`, :func:`analyse`
 on :class:`Observations` read by :func:`read_dlt_case` or made by :mod:`.rig`.
 """
-from .calibrate import Calibrations
-from .calibrate import calibrate as calibrate_batch
+from .linear_calibration import Calibrations
+from .linear_calibration import calibrate as calibrate_batch
 from .calibrator import CalibrationResult, Calibrator, ResidualTable
 from .case_io import DLTCase, read_calibration_table, read_dlt_case, write_calibration_table, write_dlt_case
 from .distortion import RadialDistortion
 from .issues import Issue
 from .model import camera_centre, optical_axis, project
 from .observations import Observations
-from .reconstruct import Reconstruction
-from .reconstruct import reconstruct as reconstruct_batch
+from .linear_reconstruction import Reconstruction
+from .linear_reconstruction import reconstruct as reconstruct_batch
 from .reconstructor import ReconstructionResult, Reconstructor
 from .report import DLTReport, analyse
 from .smoothing import ImageSmoothing, ParameterSmoothing, TrajectorySmoothing

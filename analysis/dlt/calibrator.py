@@ -33,11 +33,11 @@ import numpy as np
 from scipy import stats
 
 from ..fitting import Estimate
-from . import calibrate as cal
+from . import linear_calibration as cal
 from .distortion import RadialDistortion, pinhole, project_distorted, undistort
 from .issues import Issue, id_list, where
 from .observations import CHECK, CONTROL, Observations, gather, group
-from .reconstruct import reconstruct
+from .linear_reconstruction import reconstruct
 from .refine import Refinement, refine
 from .smoothing import ParameterSmoothing
 

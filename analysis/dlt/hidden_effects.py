@@ -163,7 +163,7 @@ def write_dlt_hidden_case(folder, effect: str | None = None, value: float = 0.0,
 
 def noise_free(design: CameraDesign, effect: str | None, value: float, seed: int = 0):
     """The diagnosis experiment of the noise-free recording (sigma known: the design's)."""
-    from .diagnosis import DLTExperiment
+    from .experiment import DLTExperiment
 
     rec, x, y, control = _exact(design, effect, value, seed)
     ctrl = {i: (a, b, c) for i, a, b, c in zip(control["id"], control["X"], control["Y"], control["Z"])}
@@ -177,7 +177,7 @@ def noise_free(design: CameraDesign, effect: str | None, value: float, seed: int
 def noisy_experiment(design: CameraDesign, effect: str | None = None, value: float = 0.0, *, seed: int = 0,
                      title: str = ""):
     """(diagnosis experiment, recording) of one noisy recording of :func:`recording` (sigma known)."""
-    from .diagnosis import DLTExperiment
+    from .experiment import DLTExperiment
 
     images, control, check, rec = recording(design, effect, value, seed=seed)
     ctrl = {i: (a, b, c) for i, a, b, c in zip(control["id"], control["X"], control["Y"], control["Z"])}

@@ -39,7 +39,7 @@ import numpy as np
 from .distortion import distort
 from .model import project, translate
 from .observations import CONTROL, LANDMARK, Observations, group
-from .reconstruct import reconstruct
+from .linear_reconstruction import reconstruct
 from .smoothing import TrajectorySmoothing
 
 REFINE = 2          # reweighting passes of Eq. 1.4 toward image-space least squares

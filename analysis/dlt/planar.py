@@ -24,7 +24,7 @@ from typing import Callable
 import numpy as np
 from scipy.interpolate import RegularGridInterpolator
 
-from .calibrate import DEGENERATE, ILL_CONDITIONED, OK, TOO_FEW, USABLE
+from .linear_calibration import DEGENERATE, ILL_CONDITIONED, OK, TOO_FEW, USABLE
 
 MIN_POINTS_2D = 4
 

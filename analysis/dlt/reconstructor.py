@@ -20,7 +20,7 @@ import numpy as np
 from .calibrator import CalibrationResult
 from .issues import Issue, id_list, where
 from .observations import CHECK, CONTROL, Observations, group
-from .reconstruct import METHODS, reconstruct
+from .linear_reconstruction import METHODS, reconstruct
 from .smoothing import TrajectorySmoothing
 
 

@@ -37,7 +37,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from . import hatze
-from .calibrate import Calibrations, calibrate, reprojection_residuals
+from .linear_calibration import Calibrations, calibrate, reprojection_residuals
 from .distortion import project_distorted
 
 _H = 1e-30   # complex step
@@ -427,7 +427,7 @@ def calibrate_constrained(XYZ, xy, mask=None, **kw):
 
     Returns the :class:`~analysis.dlt.refine.Refinement` (parameters that satisfy
     Eq. 1.2 and minimize the image residuals) and the linear
-    :class:`~analysis.dlt.calibrate.Calibrations` it started from.
+    :class:`~analysis.dlt.linear_calibration.Calibrations` it started from.
     """
     lin = calibrate(XYZ, xy, mask, **{k: v for k, v in kw.items() if k in ("method", "scaling", "sigma_px")})
     return refine(lin, XYZ, xy, constraint=True), lin

@@ -27,7 +27,7 @@ Quick use::
     better = exp.fit(effects=["velocity_friction"], start=fit)
 """
 from .effects import EFFECTS, PointMassEffect
-from .experiments import PathRun, PointMassExperiment, PointMassFit, StraightRun, Traverse, experiment_from_case
+from .runs import PathRun, PointMassExperiment, PointMassFit, StraightRun, Traverse, experiment_from_case
 from .geometry import GridSurface, InclinedPlane, Profile, QuadraticSurface, Track3D, closed_form
 from .model import PointMassModel
 from .solvers import (LeftSurfaceError, ModelDomainError, NotReachedError, solve_dae, solve_ode)

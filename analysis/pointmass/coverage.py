@@ -19,7 +19,7 @@ from typing import Any, Callable, Mapping
 
 import numpy as np
 
-from .experiments import StraightRun, Traverse
+from .runs import StraightRun, Traverse
 from .geometry import InclinedPlane, Profile
 from .synthetic import (STRAIGHT_RUN_TRUTH, TRAVERSE_ANGLE_DEG, TRAVERSE_SLOPE_DEG, TRAVERSE_TRUTH, add_noise,
                         exact_traverse_positions, straight_run_data)

@@ -238,8 +238,8 @@ def write_friction_case(folder, effect: str | None = None, value: float = 0.0, *
 
 def noise_free(effect: str | None, value: float, design: RunDesign):
     """The diagnosis experiment of the noise-free data (the case's 2 m table, the ODE)."""
-    from .diagnosis import FrictionExperiment
-    from .experiments import StraightRun, Traverse
+    from .experiment import FrictionExperiment
+    from .runs import StraightRun, Traverse
 
     exact = exact_data(effect, value, design)
     geo = design.geometry(fine=False)

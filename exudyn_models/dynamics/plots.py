@@ -70,7 +70,7 @@ def sledge_table(result) -> tuple[list[str], np.ndarray]:
     return ["time"] + names, np.column_stack([result.obs_time] + [result[n] for n in names])
 
 
-def summary(result, sledge) -> dict:
+def key_figures(result, sledge) -> dict:
     """The run in numbers: start and end radii (least-squares circles, Eq. 4.14), Howe's r_H, sideslip."""
     t = result.time
     third = t[-1] / 3.0

@@ -161,7 +161,7 @@ class Ski:
             raise ValueError(f"stiffness scale factors must be > 0, got EI x {EI}, GJ x {GJ}")
         return replace(self, EI=self.EI * EI, GJ=self.GJ * GJ, name=name or self.name)
 
-    def summary(self) -> dict[str, float]:
+    def key_figures(self) -> dict[str, float]:
         T, W, S = self.widths
         return {"length": self.length, "contact_length": self.contact_length,
                 "tail_width": T, "waist_width": W, "shovel_width": S,

@@ -173,7 +173,7 @@ class StaticSolution:
         s = self.system.foundation.surface(self.q_abs, state=self.memory, law=self.law)
         return ((self.system.maps.weight * s.integral.F)[:, None] * s.normal).sum(axis=0)
 
-    def summary(self) -> dict[str, float]:
+    def key_figures(self) -> dict[str, float]:
         run = self.running
         out = {"Fz": self.load.Fz, "My": self.load.My, "phi_deg": float(np.degrees(self.edge_angle)),
                "Mx": self.Mx, "contact_ratio": run.contact_ratio, "max_pressure": run.max_pressure,

@@ -40,7 +40,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from analysis.cases.plausibility import check_radians
-from analysis.turns import NoCarvedTurnError, solve_skiing_equation, turn_forces
+from analysis.howe import NoCarvedTurnError, solve_skiing_equation, turn_forces
 
 from ..beam import G, BootLoad, SkiSystem
 from ..ski import Ski

@@ -13,7 +13,7 @@ from dataclasses import dataclass, field
 from typing import Callable
 
 from analysis.seed_tables import seed_table
-from analysis.turns import turn_radius_hard, turn_radius_soft
+from analysis.howe import turn_radius_hard, turn_radius_soft
 
 from ..ski import preset
 from ..snow import ElasticSnow

@@ -24,7 +24,7 @@ from functools import lru_cache
 import numpy as np
 
 from analysis.studies import StudyModel, StudyOutput, StudyParameter, register_model
-from analysis.turns import NoCarvedTurnError, turn_radius_hard
+from analysis.howe import NoCarvedTurnError, turn_radius_hard
 
 from ..ski import PRESETS, preset
 from ..ski.presets import RECONSTRUCTION, tab_5_1_ski
@@ -82,7 +82,7 @@ def evaluate(point: dict) -> dict:
 def _howe_curves(columns: dict) -> list:
     """Howe's r_hard = R cos(phi) (Eq. 5.3) per ski radius in the results, and r_soft (Eq. 5.4)
     with the model's penetration depth along the points."""
-    from analysis.turns import turn_radius_soft
+    from analysis.howe import turn_radius_soft
 
     curves = []
     radii = np.asarray(columns.get("ski_radius", []), dtype=float)

@@ -111,7 +111,7 @@ def _conditions(args):
 
 
 def run_turn(args) -> int:
-    from analysis.turns import NoCarvedTurnError, turn_radius_hard, turn_radius_soft
+    from analysis.howe import NoCarvedTurnError, turn_radius_hard, turn_radius_soft
     from exudyn_models.snow import ElasticSnow, ShearLimit, snow_law_from_file
     from exudyn_models.solvers import ConvergenceError
     from exudyn_models.turn import CarvedTurnSolver

@@ -289,7 +289,7 @@ def test_ski_csv_in_millimetres_is_refused_before_the_solve(tmp_path, capsys, no
 def test_ski_load_with_a_hopeless_base_misfit_stops_before_the_ranking(tmp_path, capsys, monkeypatch):
     """Penetrations in cm that pass the range check (all below 0.5): the base fit alone shows
     that no effect can explain them; the ranking (minutes) never starts."""
-    from exudyn_models.experiments.ski_load_synthetic import DESIGNS, write_ski_load_case
+    from exudyn_models.ski_load.synthetic import DESIGNS, write_ski_load_case
 
     def no_ranking(*args, **kwargs):
         raise AssertionError("the ranking started although the base misfit is hopeless")

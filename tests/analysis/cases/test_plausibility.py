@@ -52,7 +52,7 @@ def test_lengths_plausible_only_in_millimetres_are_refused():
 
 
 def test_turn_formulas_refuse_degrees_and_millimetres():
-    from analysis.turns import turn_radius_hard, turn_radius_soft
+    from analysis.howe import turn_radius_hard, turn_radius_soft
     with pytest.raises(ValueError, match="looks like degrees"):
         turn_radius_hard(15.8, 45.0)
     with pytest.raises(ValueError, match="millimetres"):

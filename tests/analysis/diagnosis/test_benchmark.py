@@ -16,7 +16,7 @@ from analysis.diagnosis.benchmark import confusion_text, format_summary, run_ben
 from analysis.dlt.benchmark_cases import dlt_points, run_dlt_case
 from analysis.pointmass.benchmark_cases import friction_points, run_friction_case
 from analysis.track.benchmark_cases import run_turn_case, turn_points
-from exudyn_models.experiments.ski_load_benchmark_cases import run_ski_load_case, ski_load_points
+from exudyn_models.ski_load.benchmark_cases import run_ski_load_case, ski_load_points
 
 
 @pytest.fixture(scope="module")

@@ -29,9 +29,9 @@ def test_the_entry_points_register_all_five_kinds():
     found = checkout_entry_points("skisnow.experiments", PYPROJECT) or metadata.entry_points(
         group="skisnow.experiments")
     names = {ep.name: ep.value for ep in found}
-    assert {"turn_track": "analysis.track.experiment", "ski_load": "exudyn_models.experiments.ski_load",
-            "straight_run": "analysis.pointmass.diagnosis", "traverse": "analysis.pointmass.diagnosis",
-            "dlt": "analysis.dlt.diagnosis"}.items() <= names.items()
+    assert {"turn_track": "analysis.track.experiment", "ski_load": "exudyn_models.ski_load.experiment",
+            "straight_run": "analysis.pointmass.experiment", "traverse": "analysis.pointmass.experiment",
+            "dlt": "analysis.dlt.experiment"}.items() <= names.items()
     assert {"turn_track", "ski_load", "straight_run", "traverse", "dlt"} <= set(experiment_kinds())
     assert [e.id for e in effects_for("dlt")] == ["lens_distortion", "camera_motion", "control_point_error",
                                                    "camera_sync"]

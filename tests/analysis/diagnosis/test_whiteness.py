@@ -104,7 +104,7 @@ def test_ljung_box_and_runs_are_calibrated_under_white_noise_and_see_correlation
 
 def test_variance_test_is_the_chi_square_of_the_residuals():
     r = np.array([0.1, -0.2, 0.3, 0.05, -0.1])
-    ratio, p = variance_test(r, 0.1, k=1)
+    ratio, p = variance_test(r, 0.1, n_parameters=1)
     t = float(r @ r) / 0.01
     assert ratio == pytest.approx(t / 4) and p == pytest.approx(stats.chi2.sf(t, 4))
 
@@ -136,11 +136,11 @@ def test_whiteness_report_consistent_for_noise_and_not_for_structure():
     groups = np.repeat(np.arange(5), 30)
     noise = 0.1 * rng.standard_normal(groups.size)
     nf = fit_noise(noise, groups, sigma=0.1)
-    assert whiteness(noise, groups, k=2, noise=nf).consistent
+    assert whiteness(noise, groups, n_parameters=2, noise=nf).consistent
     s = np.tile(np.linspace(-1, 1, 30), 5)
     structured = noise + 0.1 * (3 * s ** 2 - 1)
     nf2 = fit_noise(structured, groups, sigma=0.1)
-    rep = whiteness(structured, groups, k=2, noise=nf2)
+    rep = whiteness(structured, groups, n_parameters=2, noise=nf2)
     assert not rep.consistent and "variance" in rep.failed()
 
 
@@ -151,17 +151,17 @@ def test_block_tests_are_chi_square_and_f_by_hand():
     blocks = np.array(["control"] * 300 + ["landmarks"] * 60)
     groups = np.repeat(np.arange(36), 10)
     known = fit_noise(r, groups, sigma=0.5, correlated=False)
-    rep = whiteness(r, groups, k=11, noise=known, ordered=False, blocks=blocks)
+    rep = whiteness(r, groups, n_parameters=11, noise=known, ordered=False, blocks=blocks)
     s0, s1 = float(r[:300] @ r[:300]), float(r[300:] @ r[300:])
     assert rep.tests["variance"]["p_value"] == pytest.approx(stats.chi2.sf(s0 / 0.25, 289), rel=1e-12)
     assert rep.tests["variance[landmarks]"]["p_value"] == pytest.approx(stats.chi2.sf(s1 / 0.25, 60), rel=1e-12)
     assert rep.failed() == ["variance[landmarks]"]
     # one block: the pooled test does not see it
-    pooled = whiteness(r, groups, k=11, noise=known, ordered=False)
+    pooled = whiteness(r, groups, n_parameters=11, noise=known, ordered=False)
     assert pooled.tests["variance"]["p_value"] > 0.01 / 2 and pooled.consistent
     # sigma unknown: F = (S1 / 60) / (S0 / 289), upper tail
     free = fit_noise(r, groups, sigma=None, correlated=False)
-    rep = whiteness(r, groups, k=11, noise=free, ordered=False, blocks=blocks)
+    rep = whiteness(r, groups, n_parameters=11, noise=free, ordered=False, blocks=blocks)
     f = (s1 / 60) / (s0 / 289)
     assert list(rep.tests) == ["variance[landmarks]"]
     assert rep.tests["variance[landmarks]"]["p_value"] == pytest.approx(stats.f.sf(f, 60, 289), rel=1e-12)

@@ -2,7 +2,7 @@
 import numpy as np
 import pytest
 
-from analysis.dlt import calibrate as cal
+from analysis.dlt import linear_calibration as cal
 from analysis.dlt import rig
 from analysis.dlt.observations import Observations
 from analysis.dlt.scaling import Scaling

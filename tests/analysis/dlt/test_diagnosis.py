@@ -1,4 +1,4 @@
-"""The dlt experiment of the diagnosis (analysis/dlt/diagnosis.py, effects.py, hidden_effects.py).
+"""The dlt experiment of the diagnosis (analysis/dlt/experiment.py, effects.py, hidden_effects.py).
 
 References: the Calibrator's own residual table and estimates (the adapter must give the same
 numbers), an independently written camera-frame projection with a radially distorting lens
@@ -17,7 +17,7 @@ from analysis.diagnosis import diagnose, experiment_factory, get_effect
 from analysis.diagnosis.model_fit import evaluate_model
 from analysis.diagnosis.ranking import rank_effects
 from analysis.dlt import Calibrator
-from analysis.dlt.diagnosis import DLTExperiment
+from analysis.dlt.experiment import DLTExperiment
 from analysis.dlt.hidden_effects import DESIGNS, noise_free, value_for_strength, write_dlt_hidden_case
 from skisnow.cli import main
 
@@ -76,7 +76,7 @@ def test_each_effect_is_found_on_its_hidden_effect_recording(tmp_path, effect, d
         assert "Bonferroni" in dg.ranking.rows[0].p_method
     else:
         # the restriction: far fewer parameters, the checkpoint reconstructed better
-        assert dg.final.k < 0.5 * dg.base.k
+        assert dg.final.n_parameters < 0.5 * dg.base.n_parameters
         before, after = (next(r["error_m"] for r in dg.checks[k] if r["check"].startswith("checkpoint"))
                          for k in ("base", "final"))
         assert after < before

@@ -194,7 +194,7 @@ def test_a_frame_that_does_not_converge_is_named_and_dropped_not_its_camera():
     solution (-b): left in, it drags the shared k1 of its camera toward 0.  Its camera does not converge
     in max_iter; that frame moves by far the most, is named and dropped, and the camera is fitted again
     without it: every other frame converges, to the fit of the recording without that frame's points."""
-    from analysis.dlt import calibrate as cal
+    from analysis.dlt import linear_calibration as cal
     from analysis.dlt.refine import refine
     from .conftest import control_batches
 
@@ -248,7 +248,7 @@ def test_joint_fit_reaches_the_minimum_scipy_least_squares_finds():
     k1 and the same cost."""
     from scipy.optimize import least_squares
 
-    from analysis.dlt import calibrate as cal
+    from analysis.dlt import linear_calibration as cal
     from analysis.dlt.model import project
     from analysis.dlt.refine import refine
     from .conftest import control_batches

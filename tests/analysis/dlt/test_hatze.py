@@ -1,7 +1,7 @@
 """The Hatze relation (Eq. 1.2 = 6.3) and the constrained calibration (abstract 6.2)."""
 import numpy as np
 
-from analysis.dlt import calibrate as cal
+from analysis.dlt import linear_calibration as cal
 from analysis.dlt import hatze, rig
 from analysis.dlt.observations import Observations
 from analysis.dlt.refine import calibrate_constrained, refine

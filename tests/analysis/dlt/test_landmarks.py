@@ -12,7 +12,7 @@ import pytest
 from analysis.diagnosis import diagnose
 from analysis.diagnosis.model_fit import evaluate_model
 from analysis.diagnosis.ranking import rank_effects
-from analysis.dlt.diagnosis import DLTExperiment
+from analysis.dlt.experiment import DLTExperiment
 from analysis.dlt.effects import EFFECTS
 from analysis.dlt.hidden_effects import DESIGNS, _exact, landmark_error, noise_free, noisy_experiment, recording
 from analysis.dlt.observations import Observations

@@ -3,7 +3,7 @@ import numpy as np
 import pytest
 
 from analysis.dlt import model, rig
-from analysis.dlt.reconstruct import reconstruct
+from analysis.dlt.linear_reconstruction import reconstruct
 
 cv2 = pytest.importorskip("cv2")
 

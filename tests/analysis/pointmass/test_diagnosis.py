@@ -1,4 +1,4 @@
-"""The straight_run / traverse experiment of the diagnosis (analysis/pointmass/diagnosis.py).
+"""The straight_run / traverse experiment of the diagnosis (analysis/pointmass/experiment.py).
 
 References: the friction package's own fit (PointMassExperiment.fit, its own least squares on
 the same ODE) for the optimum; central finite differences of the adapter's residuals for its
@@ -14,7 +14,7 @@ from analysis.cases import CaseError, load_case
 from analysis.diagnosis import diagnose, experiment_factory, get_effect
 from analysis.diagnosis.model_fit import ModelFitError
 from analysis.pointmass import StraightRun, experiment_from_case
-from analysis.pointmass.diagnosis import FrictionExperiment
+from analysis.pointmass.experiment import FrictionExperiment
 from analysis.pointmass.hidden_effects import DESIGNS, value_for_strength, write_friction_case
 from skisnow.cli import main
 

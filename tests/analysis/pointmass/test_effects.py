@@ -5,7 +5,7 @@ from analysis.cases import load_case
 from analysis.diagnosis import effects_for, experiment_factory, get_effect
 from analysis.fitting import Parameter
 from analysis.pointmass import EFFECTS, StraightRun
-from analysis.pointmass.diagnosis import FrictionExperiment
+from analysis.pointmass.experiment import FrictionExperiment
 from analysis.pointmass.synthetic import straight_run_case
 
 

@@ -1,5 +1,5 @@
 """The turn_track experiment: reading cases (errors name file, line, column), the base model and
-its effects against Howe's formulas of analysis.turns (written separately), Jacobians, simulation."""
+its effects against Howe's formulas of analysis.howe (written separately), Jacobians, simulation."""
 import math
 
 import numpy as np
@@ -9,7 +9,7 @@ from analysis.cases import CaseError, load_case, write_case
 from analysis.track.effects import EFFECTS, PENETRATION, SIDESLIP
 from analysis.track.experiment import TurnTrackExperiment
 from analysis.track.synthetic import DESIGNS, turn_tracks, write_turn_case
-from analysis.turns import turn_radius_hard, turn_radius_soft
+from analysis.howe import turn_radius_hard, turn_radius_soft
 
 
 def exact(effect=None, value=0.0, design=DESIGNS["sweep"], seed=0):

@@ -52,7 +52,7 @@ def test_csv_round_trip_and_file_errors(tmp_path):
 def test_presets_match_tab_5_1():
     # Tab. 5.1: l = 1.79 m, L = 1.60 m, R = 15.8 / 20.9 m, m = 3.8 / 3.7 kg, EI max 763 / 631, mean 246 / 235
     for ski, R, m, top, mean in ((ski_A(), 15.8, 3.8, 763.0, 246.0), (ski_B(), 20.9, 3.7, 631.0, 235.0)):
-        s = ski.summary()
+        s = ski.key_figures()
         assert s["length"] == pytest.approx(1.79) and s["contact_length"] == pytest.approx(1.60)
         assert s["sidecut_radius"] == pytest.approx(R, abs=0.005)
         assert s["mass"] == pytest.approx(m) and s["EI_max"] == pytest.approx(top)

@@ -15,7 +15,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis.turns import NoCarvedTurnError, turn_forces
+from analysis.howe import NoCarvedTurnError, turn_forces
 from exudyn_models.ski import ski_A
 from exudyn_models.snow import ElasticSnow, ShearLimit
 from exudyn_models.turn import CarvedTurnSolver, TurnConditions

@@ -1,4 +1,4 @@
-"""skisnow/commands/dynamics.py: ``skisnow sledge``."""
+"""skisnow/commands/sledge.py: ``skisnow sledge``."""
 import json
 
 from skisnow.cli import main

@@ -2,7 +2,7 @@
 shear strength (seed chapter 4 and Sec. 5.1-5.2).  SI units, angles in radians."""
 from .forces import (G_SEED, TurnForces, lateral_force, lateral_to_normal_ratio, normal_force,
                      sideslips, turn_forces)
-from .howe import (depth_difference, edge_offset, penetration_from_turn_radius, sidecut_depth,
+from .sidecut import (depth_difference, edge_offset, penetration_from_turn_radius, sidecut_depth,
                    ski_radius, turn_radius_hard, turn_radius_soft, turn_radius_soft_snow_depth)
 from .shear_strength import SNOW_FACTOR, lieu_mote_strength
 from .skiing_equation import (NoCarvedTurnError, SkiingEquationSolution, carving_speed_range,

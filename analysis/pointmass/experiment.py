@@ -1,6 +1,6 @@
 """The straight_run and traverse experiments of the diagnosis (docs/cases.md; Mössner Sec. 2.5, 2.6).
 
-:class:`FrictionExperiment` wraps a :class:`~analysis.pointmass.experiments.PointMassExperiment`
+:class:`FrictionExperiment` wraps a :class:`~analysis.pointmass.runs.PointMassExperiment`
 (photocell times of a straight run, Eq. 2.29; positions along a traverse, Eq. 2.30)
 for :mod:`analysis.diagnosis`:
 
@@ -28,7 +28,7 @@ from ..diagnosis import Effect, register_effect, register_experiment
 from ..diagnosis.experiment import Experiment
 from ..fitting import FitError, FitResult
 from .effects import EFFECTS, PointMassEffect
-from .experiments import PointMassExperiment, experiment_from_case
+from .runs import PointMassExperiment, experiment_from_case
 from .model import PointMassModel
 from .solvers import ModelDomainError
 

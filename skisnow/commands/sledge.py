@@ -49,7 +49,7 @@ def run(args) -> int:
     import numpy as np
 
     from exudyn_models.dynamics import SettlingError, SimulationError, Sledge, simulate
-    from exudyn_models.dynamics.plots import plot_sledge, sledge_table, summary
+    from exudyn_models.dynamics.plots import plot_sledge, sledge_table, key_figures
     from exudyn_models.foundation import CoulombFriction, SideGuidance
     from exudyn_models.ski import preset
     from exudyn_models.snow import snow_law
@@ -85,7 +85,7 @@ def run(args) -> int:
     plot_sledge(result, sledge, out / "sledge.png")
     header, table = sledge_table(result)
     np.savetxt(out / "sledge.csv", table, delimiter=",", header=",".join(header), comments="")
-    info = summary(result, sledge)
+    info = key_figures(result, sledge)
     (out / SUMMARY).write_text(json.dumps(info, indent=2))
     print(f"outer track radius {info['outer_track_radius_first_third_m']:.2f} m at the start, "
           f"{info['outer_track_radius_last_third_m']:.2f} m at the end (Howe r_H = {info['howe_radius_m']:.2f} m); "

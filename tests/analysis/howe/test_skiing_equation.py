@@ -39,7 +39,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq, least_squares
 
-from analysis.turns import (G_SEED, NoCarvedTurnError, carving_speed_range, solve_skiing_equation,
+from analysis.howe import (G_SEED, NoCarvedTurnError, carving_speed_range, solve_skiing_equation,
                             solve_skiing_equation_angulation, turn_forces, sideslips)
 from analysis.seed_tables import cell_id, seed_table
 

@@ -7,8 +7,8 @@ import time
 from analysis.cases import load_case
 from analysis.diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, score_case
 
-from .ski_load import EFFECTS, SkiLoadExperiment
-from .ski_load_synthetic import (DESIGNS, LIBRARY, PARAMETER_OF, base_misfit, true_penetration,
+from .experiment import EFFECTS, SkiLoadExperiment
+from .synthetic import (DESIGNS, LIBRARY, PARAMETER_OF, base_misfit, true_penetration,
                                  value_for_strength, write_ski_load_case)
 
 SIGMA = 1e-4   # m: 0.1 mm penetration noise (the fitted 24-element ski is within 0.02 mm of the 64-element one)

@@ -10,7 +10,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis.turns import (depth_difference, edge_offset, penetration_from_turn_radius,
+from analysis.howe import (depth_difference, edge_offset, penetration_from_turn_radius,
                             sidecut_depth, ski_radius, turn_radius_hard, turn_radius_soft,
                             turn_radius_soft_snow_depth)
 from analysis.seed_tables import cell_id, seed_table

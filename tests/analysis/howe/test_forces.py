@@ -25,7 +25,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis.turns import (lateral_to_normal_ratio, normal_force, sideslips, turn_forces)
+from analysis.howe import (lateral_to_normal_ratio, normal_force, sideslips, turn_forces)
 from analysis.seed_tables import cell_id, seed_table
 
 M, ALPHA = 80.0, math.radians(20.0)

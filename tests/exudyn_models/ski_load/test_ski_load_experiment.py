@@ -10,9 +10,9 @@ import pytest
 
 from analysis.cases import CaseError, load_case, write_case
 from exudyn_models.beam import BootLoad, SkiSystem
-from exudyn_models.experiments.ski_load import (EFFECTS, HYPOPLASTIC_SNOW, NONLINEAR_SNOW, STIFFNESS_SCALE,
+from exudyn_models.ski_load.experiment import (EFFECTS, HYPOPLASTIC_SNOW, NONLINEAR_SNOW, STIFFNESS_SCALE,
                                                 LoadStep, SkiLoadExperiment)
-from exudyn_models.experiments.ski_load_synthetic import DESIGNS, design_stations, write_ski_load_case
+from exudyn_models.ski_load.synthetic import DESIGNS, design_stations, write_ski_load_case
 from exudyn_models.ski import preset
 from exudyn_models.snow import ElasticSnow
 from exudyn_models.solvers import solve_static

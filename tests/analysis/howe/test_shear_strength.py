@@ -4,7 +4,7 @@ import math
 import numpy as np
 import pytest
 
-from analysis.turns import SNOW_FACTOR, lateral_force, lieu_mote_strength
+from analysis.howe import SNOW_FACTOR, lateral_force, lieu_mote_strength
 
 
 def _printed(d_m, theta_deg, exponent_theta):
