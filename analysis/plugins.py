@@ -4,10 +4,12 @@ Registries in ``analysis`` never import the packages above them; those
 packages declare an entry point instead, and the registry imports its module
 the first time it is asked for something.
 
-In a source checkout that is not installed (the tests, ``python -m skisnow``
-from the worktree) there is no installed metadata: the entry points are then
-read from the checkout's own ``pyproject.toml``, so that the one list of
-entry points in ``pyproject.toml`` serves both.
+In a source checkout (the tests, ``python -m skisnow`` from the worktree) the
+entry points of skisnow itself are read from the checkout's own
+``pyproject.toml``, whether or not some skisnow is installed: the installed
+metadata may belong to another checkout or version whose module names differ.
+Entry points of other installed distributions (a user's plugin package) are
+always read from their metadata.
 """
 from __future__ import annotations
 
@@ -21,21 +23,24 @@ PYPROJECT = Path(__file__).resolve().parent.parent / "pyproject.toml"
 
 
 def checkout_entry_points(group: str, pyproject: Path = PYPROJECT) -> list[metadata.EntryPoint]:
-    """Entry points of ``group`` declared in the checkout's pyproject.toml, when the
-    distribution is not installed (else [] : the installed metadata has them)."""
-    try:
-        metadata.distribution(DISTRIBUTION)
-        return []
-    except metadata.PackageNotFoundError:
-        pass
+    """Entry points of ``group`` declared in the pyproject.toml beside these packages, when it is
+    skisnow's own (a source checkout); [] for an installed wheel (no pyproject.toml there)."""
     if not pyproject.is_file():
         return []
     try:
         doc = tomllib.loads(pyproject.read_text(encoding="utf-8"))
     except (OSError, tomllib.TOMLDecodeError):
         return []
-    table = doc.get("project", {}).get("entry-points", {}).get(group, {})
+    project = doc.get("project", {})
+    if project.get("name") != DISTRIBUTION:
+        return []
+    table = project.get("entry-points", {}).get(group, {})
     return [metadata.EntryPoint(name, value, group) for name, value in table.items()]
+
+
+def _distribution_name(ep: metadata.EntryPoint) -> str | None:
+    dist = getattr(ep, "dist", None)
+    return None if dist is None else dist.metadata["Name"]
 
 
 class EntryPointModules:
@@ -59,12 +64,15 @@ class EntryPointModules:
         return self._entry_points is not None and all(ep.name in self.imported for ep in self._entry_points)
 
     def entry_points(self) -> list[metadata.EntryPoint]:
-        """The group's entry points: the installed ones, else the checkout's (read once)."""
+        """The group's entry points: skisnow's own (the checkout's, else the installed ones) and
+        those of other installed distributions (read once)."""
         if self._entry_points is None:
+            checkout = checkout_entry_points(self.group)
             installed = list(metadata.entry_points(group=self.group))
-            names = {ep.name for ep in installed}
-            extra = [ep for ep in checkout_entry_points(self.group) if ep.name not in names]
-            self._entry_points = installed + extra
+            if checkout:   # a source checkout: its own list replaces any installed skisnow's
+                installed = [ep for ep in installed if _distribution_name(ep) != DISTRIBUTION]
+            names = {ep.name for ep in checkout}
+            self._entry_points = checkout + [ep for ep in installed if ep.name not in names]
         return self._entry_points
 
     def load(self, name: str | None = None) -> dict[str, str]:

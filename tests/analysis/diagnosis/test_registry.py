@@ -53,3 +53,24 @@ def test_register_and_replace():
         unregister_effect("my_effect")
     with pytest.raises(KeyError, match="unknown effect 'my_effect'"):
         get_effect("my_effect")
+
+
+def test_a_checkout_reads_its_own_entry_points_not_those_of_another_installed_skisnow(tmp_path, monkeypatch):
+    # Another skisnow installed (an older checkout, other module names) must not shadow this one's list.
+    from importlib import metadata
+    from analysis import plugins
+
+    class Dist:
+        metadata = {"Name": "skisnow"}
+
+    stale = metadata.EntryPoint("turn_track", "analysis.track.old_module_name", "skisnow.experiments")
+    other = metadata.EntryPoint("my_kind", "my_package.experiment", "skisnow.experiments")
+    stale_from_skisnow = type("EP", (), {"name": stale.name, "value": stale.value, "dist": Dist()})()
+    other_from_user = type("EP", (), {"name": other.name, "value": other.value, "dist": None})()
+    monkeypatch.setattr(plugins.metadata, "entry_points", lambda group: [stale_from_skisnow, other_from_user])
+    found = {ep.name: ep.value for ep in plugins.EntryPointModules("skisnow.experiments").entry_points()}
+    assert found["turn_track"] == "analysis.track.experiment"
+    assert found["my_kind"] == "my_package.experiment"
+    wheel = tmp_path / "pyproject.toml"          # an unrelated project's pyproject.toml: not ours
+    wheel.write_text('[project]\nname = "other"\n[project.entry-points."skisnow.experiments"]\nx = "y"\n')
+    assert plugins.checkout_entry_points("skisnow.experiments", wheel) == []
