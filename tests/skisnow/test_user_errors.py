@@ -302,3 +302,21 @@ def test_ski_load_with_a_hopeless_base_misfit_stops_before_the_ranking(tmp_path,
     line = one_line_error(capsys)
     assert "column e of the penetration table is in m (not mm or cm" in line and "sigma_e" in line
     assert "no effect can repair it" in line
+
+
+def test_a_cosimulation_that_stops_is_one_line_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    # e.g. the flexible ski at a communication step where Gauss-Seidel coupling is unstable
+    import fmu_wrappers.build
+    import fmu_wrappers.turn
+    from fmu_wrappers.master import MasterError
+
+    def unstable(*args, **kwargs):
+        raise MasterError("a slave could not take the step from t = 0.0787 s with H = 7.81e-05 s")
+
+    monkeypatch.setattr(fmu_wrappers.build, "build_fmu", lambda name, folder: Path(folder) / f"{name}.fmu")
+    monkeypatch.setattr(fmu_wrappers.turn, "run_turn", unstable)
+    out = tmp_path / "cosim"
+    assert main(["cosim", "--step", "5e-3", "--out", str(out)]) == 1
+    line = one_line_error(capsys)
+    assert "co-simulation stopped" in line and "t = 0.0787 s" in line and "--iterations" in line
+    assert not out.exists() or not any(out.iterdir())
