@@ -9,7 +9,8 @@ Layers inside this package (each uses only the ones above it):
 * ``mass_spring``, ``skier``: concrete components;
 * ``fmi2_adapter``, ``fmi3_adapter``: the pythonfmu / pythonfmu3 bindings;
 * ``catalog``, ``build``: which FMUs exist and how they are built;
-* ``master``, ``convergence``, ``turn``: the co-simulation master on fmpy and its studies.
+* ``coupling_acceleration``, ``master``, ``convergence``, ``turn``: the co-simulation master on fmpy
+  (with IQN-ILS for iterated steps) and its studies.
 """
 import os as _os
 

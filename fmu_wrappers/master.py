@@ -22,7 +22,10 @@ Algorithm (one macro step from ``t_n`` to ``t_{n+1} = t_n + H``):
 
 3. Optional iteration: restore all states to ``t_n`` and sweep again with every
    input computed from the latest outputs, until the inputs change by less than
-   ``tolerance`` (absolute) or ``iterations`` extra sweeps are done.
+   ``tolerance`` (absolute) or ``iterations`` extra sweeps are done.  With
+   ``acceleration="iqn-ils"`` the values of sources that step later in the sweep
+   come from the interface quasi-Newton update (:mod:`.coupling_acceleration`)
+   instead of the latest outputs: it converges where plain iteration diverges.
    Before the first step the connected inputs are set from the sources'
    initial outputs (repeated until they settle, for outputs with direct
    feedthrough), so that the run starts from consistent coupling values.
@@ -66,6 +69,8 @@ from pathlib import Path
 import numpy as np
 from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
+
+from .coupling_acceleration import ACCELERATIONS, InterfaceQuasiNewton
 
 EXTRAPOLATIONS = ("constant", "linear")
 
@@ -480,14 +485,20 @@ class CoSimulation:
     # ------------------------------------------------------------------------------
     def run(self, stop_time: float, step: float | np.ndarray | StepControl = 1e-3, start_time: float = 0.0,
             extrapolation: str = "constant", iterations: int = 0, tolerance: float = 1e-10,
-            min_step: float | None = None, retry_on_discard: bool = True, progress=None) -> CoSimResult:
+            min_step: float | None = None, retry_on_discard: bool = True, progress=None,
+            acceleration: str = "none") -> CoSimResult:
         """Run from ``start_time`` to ``stop_time`` (or until a slave asks to end the run).
 
         ``step``: a constant communication step (s), an increasing array of
         communication points (variable step), or a ``StepControl``.
+        ``acceleration``: how the sweeps of an iterated step update the values of sources not
+        yet stepped: "none" (their latest outputs) or "iqn-ils" (interface quasi-Newton,
+        :mod:`.coupling_acceleration`).
         """
         if extrapolation not in EXTRAPOLATIONS:
             raise ValueError(f"extrapolation must be one of {EXTRAPOLATIONS}, got '{extrapolation}'")
+        if acceleration not in ACCELERATIONS:
+            raise ValueError(f"acceleration must be one of {ACCELERATIONS}, got '{acceleration}'")
         if not stop_time > start_time:
             raise ValueError(f"stop_time ({stop_time}) must be after start_time ({start_time})")
         if iterations < 0:
@@ -522,7 +533,8 @@ class CoSimulation:
                     dirs[files[name]] = extract(files[name])
                 instances[name] = _Instance(self.slaves[name], mds[name], dirs[files[name]], messages)
             return self._run(instances, links, messages, start_time, stop_time, points, h_nominal, control,
-                             extrapolation, iterations, tolerance, min_step, retry_on_discard, progress)
+                             extrapolation, iterations, tolerance, min_step, retry_on_discard, progress,
+                             acceleration)
         finally:
             for inst in instances.values():
                 try:
@@ -534,7 +546,7 @@ class CoSimulation:
 
     # ------------------------------------------------------------------------------
     def _run(self, inst, links, messages, t0, t_end, points, h_nominal, control, extrapolation, iterations,
-             tolerance, min_step, retry_on_discard, progress) -> CoSimResult:
+             tolerance, min_step, retry_on_discard, progress, acceleration="none") -> CoSimResult:
         real = [k for k in links if _is_real(k.vtype)]
         discrete = [k for k in links if not _is_real(k.vtype)]
         gains = np.array([k.gain for k in real])
@@ -607,7 +619,7 @@ class CoSimulation:
             saved = {n: i.save() for n, i in inst.items()} if need_states else None
             try:
                 out = self._macro_step(inst, real, discrete, gains, t, h_try, y_now, d_now, y_prev, t_prev,
-                                       extrapolation, iterations, tolerance, saved)
+                                       extrapolation, iterations, tolerance, saved, acceleration)
                 if out.kind == "discard":
                     reason = f"{out.slave}: {inst[out.slave].step_note}"
                     if not need_states or not retry_on_discard or h_try / 2 < min_step:
@@ -695,20 +707,32 @@ class CoSimulation:
             inst[n].restore(state)
 
     def _macro_step(self, inst, real, discrete, gains, t, h, y_now, d_now, y_prev, t_prev,
-                    extrapolation, iterations, tolerance, saved) -> _Outcome:
+                    extrapolation, iterations, tolerance, saved, acceleration="none") -> _Outcome:
         """One macro step with up to ``1 + iterations`` sweeps."""
         n = len(real)
         y_new = np.full(n, np.nan)
+        y_guess = np.full(n, np.nan)      # end-of-step outputs assumed for sources not yet stepped
         u_used = np.full(n, np.nan)
         d_new, d_used = list(d_now), None
         if extrapolation == "linear" and y_prev is not None:
             slope = (y_now - y_prev) / (t - t_prev)
         else:
             slope = np.zeros(n)
+        rank = {name: i for i, name in enumerate(self.order)}
+        cut = np.array([rank[c.source] >= rank[c.target] for c in real], dtype=bool)
+        quasi_newton = None
         ok = iterations == 0
         for sweep in range(1 + iterations):
             if sweep > 0:
                 self._restore(inst, saved)
+                if acceleration == "iqn-ils" and cut.any():
+                    if quasi_newton is None:
+                        quasi_newton = InterfaceQuasiNewton(np.maximum(np.abs(y_now[cut]), np.abs(y_new[cut])))
+                    assumed = y_guess[cut] if sweep > 1 else (y_now + slope * h)[cut]
+                    y_guess = y_new.copy()
+                    y_guess[cut] = quasi_newton.next(assumed, y_new[cut])
+                else:
+                    y_guess = y_new.copy()
             fresh = np.zeros(n, dtype=bool)
             fresh_d = [False] * len(discrete)
             u_sweep = np.full(n, np.nan)
@@ -717,11 +741,12 @@ class CoSimulation:
             for name in self.order:
                 idx = [k for k, c in enumerate(real) if c.target == name]
                 known = {k: bool(fresh[k] or sweep > 0) for k in idx}
+                end_value = {k: (y_new[k] if fresh[k] else y_guess[k]) for k in idx if known[k]}
                 for k in idx:
                     if extrapolation == "constant":
-                        base = y_new[k] if known[k] else y_now[k]
+                        base = end_value[k] if known[k] else y_now[k]
                     else:   # step mean of the linear inter-/extrapolant
-                        base = 0.5 * (y_now[k] + y_new[k]) if known[k] else y_now[k] + slope[k] * (0.5 * h)
+                        base = 0.5 * (y_now[k] + end_value[k]) if known[k] else y_now[k] + slope[k] * (0.5 * h)
                     u_sweep[k] = gains[k] * base
                 _put(inst[name], [real[k] for k in idx], [u_sweep[k] for k in idx])
                 jdx = [k for k, c in enumerate(discrete) if c.target == name]
@@ -733,7 +758,7 @@ class CoSimulation:
                     return _Outcome("discard", slave=name)
                 if extrapolation == "linear" and idx:
                     # outputs with direct feedthrough must see the inputs' end-of-step values
-                    end = [gains[k] * (y_new[k] if known[k] else y_now[k] + slope[k] * h) for k in idx]
+                    end = [gains[k] * (end_value[k] if known[k] else y_now[k] + slope[k] * h) for k in idx]
                     _put(inst[name], [real[k] for k in idx], end)
                 for k, c in enumerate(real):
                     if c.source == name:

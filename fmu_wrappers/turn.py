@@ -111,8 +111,9 @@ def half_turn_time(speed: float, turn_radius: float) -> float:
 def run_turn(skier_fmu, ski_fmu, stop_time: float | None = None, step: float = 1e-3,
              extrapolation: str = "linear", iterations: int = 0, skier_parameters: dict | None = None,
              ski_parameters: dict | None = None, speed: float = 10.0, turn_radius: float = 15.0,
-             progress=None) -> TurnRun:
-    """Couple skier and ski through one turn (default: beta from 0 to 180 deg)."""
+             progress=None, acceleration: str = "none") -> TurnRun:
+    """Couple skier and ski through one turn (default: beta from 0 to 180 deg); ``iterations`` and
+    ``acceleration`` as in :meth:`~fmu_wrappers.master.CoSimulation.run`."""
     if not (speed > 0 and turn_radius > 0):
         raise ValueError(f"speed and turn radius must be > 0, got {speed!r} m/s and {turn_radius!r} m")
     connections, interface = turn_connections(ski_fmu)
@@ -138,7 +139,8 @@ def run_turn(skier_fmu, ski_fmu, stop_time: float | None = None, step: float = 1
         skier_p.setdefault("binding_displacement", ski_p.get("initial_position", 0.0))
     stop = stop_time if stop_time is not None else half_turn_time(speed, turn_radius)
     sim = CoSimulation([Slave("skier", skier_fmu, skier_p), Slave("ski", ski_fmu, ski_p)], connections)
-    result = sim.run(stop, step=step, extrapolation=extrapolation, iterations=iterations, progress=progress)
+    result = sim.run(stop, step=step, extrapolation=extrapolation, iterations=iterations, progress=progress,
+                     acceleration=acceleration)
     return TurnRun(result, connections, interface, skier_p, ski_p)
 
 

@@ -52,6 +52,9 @@ def register(subparsers) -> None:
     cosim.add_argument("--stop-time", type=float, help="end time [s] (default: half a turn, pi r / v)")
     cosim.add_argument("--extrapolation", choices=["constant", "linear"], default="linear")
     cosim.add_argument("--iterations", type=int, default=0, help="extra Gauss-Seidel sweeps per step")
+    cosim.add_argument("--acceleration", choices=["none", "iqn-ils"], default="none",
+                       help="how iterated sweeps update the coupling values: none (the latest outputs) or "
+                            "iqn-ils (interface quasi-Newton; for stiff couplings at larger --step)")
     cosim.add_argument("--speed", type=float, default=10.0, help="skier speed [m/s]")
     cosim.add_argument("--turn-radius", type=float, default=15.0, help="turn radius [m]")
     cosim.add_argument("--slope-deg", type=float, default=20.0, help="slope inclination [deg]")
@@ -142,15 +145,16 @@ def run_cosim(args) -> int:
         _progress(f"coupling {Path(skier).name} with {Path(ski).name}")
         try:
             run = run_turn(skier, ski, stop_time=args.stop_time, step=args.step,
-                           extrapolation=args.extrapolation, iterations=args.iterations, speed=args.speed,
+                           extrapolation=args.extrapolation, iterations=args.iterations,
+                           acceleration=args.acceleration, speed=args.speed,
                            turn_radius=args.turn_radius,
                            skier_parameters=dict(mass=args.mass, slope_angle=math.radians(args.slope_deg),
                                                  angulation=math.radians(args.angulation_deg)),
                            progress=_progress)
         except MasterError as exc:
             print(f"skisnow: error: the co-simulation stopped, nothing written: {exc}.  A smaller --step, "
-                  "or --iterations 2 (Gauss-Seidel sweeps per step), may let it go on (docs/fmu.md, "
-                  "'Ski contract')", file=sys.stderr)
+                  "or --iterations 3 --acceleration iqn-ils, may let it go on (docs/fmu.md, 'Ski contract')",
+                  file=sys.stderr)
             return 1
         result = run.result
         plot_turn(run, out / "turn.png")
