@@ -19,73 +19,21 @@ Models are found by name after their module has been imported, through the
 from __future__ import annotations
 
 import importlib
-import math
 from dataclasses import dataclass, field
-from typing import Any, Callable, Mapping
+from typing import Any, Callable, Mapping, Sequence
 
+from ..knobs import Knob
 from ..plugins import EntryPointModules
 
 ENTRY_POINT_GROUP = "skisnow.study_models"
 _PLUGINS = EntryPointModules(ENTRY_POINT_GROUP)
 
-PARAMETER_KINDS = ("float", "int", "choice")
 OUTPUT_KINDS = ("float", "int", "bool", "str")
 
 
-@dataclass(frozen=True)
-class StudyParameter:
-    """One input of a study model.
-
-    ``kind`` is ``"float"`` or ``"int"`` (with optional ``lower``/``upper``,
-    inclusive) or ``"choice"`` (one of ``choices``, e.g. a ski name).  Angles at
-    the user's edge carry ``_deg`` in the name and ``unit="deg"``.
-    """
-
-    name: str
-    default: Any
-    unit: str = ""
-    lower: float | None = None
-    upper: float | None = None
-    choices: tuple = ()
-    kind: str = "float"
-    description: str = ""
-
-    def __post_init__(self):
-        if self.kind not in PARAMETER_KINDS:
-            raise ValueError(f"parameter '{self.name}': kind must be one of {PARAMETER_KINDS}, "
-                             f"got '{self.kind}'")
-        if self.kind == "choice" and not self.choices:
-            raise ValueError(f"parameter '{self.name}': a choice parameter needs its choices")
-        if self.kind != "choice" and self.choices:
-            raise ValueError(f"parameter '{self.name}': only choice parameters have choices")
-        if self.lower is not None and self.upper is not None and not self.lower <= self.upper:
-            raise ValueError(f"parameter '{self.name}': lower {self.lower} > upper {self.upper}")
-        problem = self.check(self.default)
-        if problem:
-            raise ValueError(f"parameter '{self.name}': default {problem}")
-
-    def check(self, value: Any) -> str | None:
-        """Why ``value`` is not valid for this parameter, or ``None``."""
-        if self.kind == "choice":
-            if value not in self.choices:
-                return f"{value!r} is not one of {list(self.choices)}"
-            return None
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
-            return f"{value!r} is not a number"
-        if not math.isfinite(value):
-            return f"{value!r} is not finite"
-        if self.kind == "int" and value != int(value):
-            return f"{value!r} is not a whole number"
-        if self.lower is not None and value < self.lower:
-            return f"{value!r} is below the valid range {self.valid_range()}"
-        if self.upper is not None and value > self.upper:
-            return f"{value!r} is above the valid range {self.valid_range()}"
-        return None
-
-    def valid_range(self) -> str:
-        lo = "-inf" if self.lower is None else f"{self.lower:g}"
-        hi = "inf" if self.upper is None else f"{self.upper:g}"
-        return f"[{lo}, {hi}]" + (f" {self.unit}" if self.unit else "")
+#: One input of a study model: the knob declaration of :mod:`analysis.knobs` (a model may take a
+#: domain's own declarations, e.g. the snow laws' constants, unchanged or ``renamed``).
+StudyParameter = Knob
 
 
 @dataclass(frozen=True)
@@ -124,6 +72,8 @@ class StudyModel:
     references: Mapping[str, Callable] = field(default_factory=dict)
 
     def __post_init__(self):
+        if callable(self.parameters):
+            object.__setattr__(self, "parameters", LiveParameters(self.parameters))
         module = getattr(self.evaluate, "__module__", None)
         qualname = getattr(self.evaluate, "__qualname__", "")
         if module in (None, "__main__") or "<" in qualname:
@@ -165,6 +115,25 @@ class StudyModel:
 
     def defaults(self) -> dict[str, Any]:
         return {p.name: p.default for p in self.parameters}
+
+
+class LiveParameters(Sequence):
+    """The parameters ``make()`` returns, read anew on each use."""
+
+    def __init__(self, make: Callable[[], Sequence[StudyParameter]]):
+        self.make = make
+
+    def __getitem__(self, index):
+        return tuple(self.make())[index]
+
+    def __len__(self) -> int:
+        return len(tuple(self.make()))
+
+    def __iter__(self):
+        return iter(tuple(self.make()))
+
+    def __repr__(self) -> str:
+        return f"LiveParameters({tuple(self.make())!r})"
 
 
 _MODELS: dict[str, StudyModel] = {}

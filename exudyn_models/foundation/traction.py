@@ -206,17 +206,15 @@ class SideGuidance:
         self.smoothing = check_positive("smoothing", smoothing, "SideGuidance")
 
     def wall_stiffness(self, law) -> float:
-        """k_w [N/m^3]: the given stiffness, else the snow law's k (virgin k for a law with memory)."""
+        """k_w [N/m^3]: the given stiffness, else the snow law's first-loading stiffness
+        (``SnowLaw.stiffness()``: k of Eq. 5.6, b of abstract 6.5)."""
         if self.stiffness is not None:
             return self.stiffness
-        for source in (law, getattr(law, "virgin", None)):
-            k = getattr(source, "k", None) if source is not None else None
-            if k is not None:
-                return float(k)
-        b = getattr(law, "b", None)
-        if b is not None:
-            return float(b)
-        raise ValueError(f"SideGuidance: give the wall's stiffness, the law {law.describe()} has no k")
+        try:
+            return float(law.stiffness())
+        except ValueError:
+            raise ValueError(f"SideGuidance: give the wall's stiffness, the law {law.describe()} "
+                             "does not say its own") from None
 
     @staticmethod
     def embedded_depth(e0, t, w):

@@ -1,52 +1,32 @@
 """Snow laws: pressure p(e) on the running surface for penetration e (Sec. 5.2, 6.5, 6.7).
 
-Every law is a small :class:`SnowLaw`; the foundation integrates any of them
-across the ski.  ``snow_law(name, **constants)`` builds one by name.
+Every law is a small :class:`SnowLaw` that declares its constants once and
+enters the law registry (:mod:`.registry`) when it is defined;
+``snow_law(name, **constants)`` builds one by name.  The foundation integrates
+any of them across the ski.
+
+Importing this package imports no numpy (the command line reads the registry
+while it builds its parser); ``ScaledSnow``, ``SnowGroove`` and ``ShearLimit``
+are loaded on first use.
 """
 from .base import SnowLaw
-from .elastic import ElasticSnow
-from .groove import SnowGroove
+from .elastic import SOFT_SNOW, ElasticSnow
 from .hypoplastic import HypoplasticSnow, SnowMemory
 from .nonlinear import NonlinearSnow
-from .scaled import ScaledSnow
-from .shear import ShearLimit
+from .registry import (LAWS, all_constants, law_class, law_names, laws_with, register_snow_law, snow_law,
+                       snow_law_from_file, unregister_snow_law)
 
-LAWS = {"elastic": ElasticSnow, "nonlinear": NonlinearSnow, "hypoplastic": HypoplasticSnow}
-
-
-def snow_law_from_file(path) -> SnowLaw:
-    """A law from a JSON file: ``{"law": "elastic", "k": ...}``, ``{"law": "hypoplastic", ...}`` or the
-    penetration-test fit written by ``skisnow material snowtest --law-json`` (``"law": "nonlinear"``)."""
-    import json
-    from pathlib import Path
-
-    path = Path(path)
-    try:
-        doc = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise ValueError(f"{path}: cannot read a snow law ({exc})") from None
-    name = doc.get("law")
-    try:
-        if name == "nonlinear" and "c1" in doc:
-            return NonlinearSnow.from_fit(doc)
-        constants = {k: v for k, v in doc.items() if k != "law"}
-        return snow_law(name, **constants)
-    except ValueError as exc:
-        raise ValueError(f"{path}: {exc}") from None
+_LATER = {"ScaledSnow": ".scaled", "SnowGroove": ".groove", "ShearLimit": ".shear"}
 
 
-def snow_law(name: str, **constants) -> SnowLaw:
-    """A snow law by name ('elastic', 'nonlinear', 'hypoplastic') with its SI constants."""
-    try:
-        cls = LAWS[name]
-    except KeyError:
-        raise ValueError(f"unknown snow law '{name}'; laws: {sorted(LAWS)}") from None
-    try:
-        return cls(**constants)
-    except TypeError as exc:
-        raise ValueError(f"snow law '{name}': {exc}") from None
+def __getattr__(name: str):
+    if name in _LATER:
+        import importlib
+
+        return getattr(importlib.import_module(_LATER[name], __name__), name)
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
 
 
-__all__ = ["LAWS", "ElasticSnow", "HypoplasticSnow", "NonlinearSnow", "ScaledSnow", "ShearLimit", "SnowGroove", "SnowLaw",
-           "snow_law_from_file",
-           "SnowMemory", "snow_law"]
+__all__ = ["LAWS", "SOFT_SNOW", "ElasticSnow", "HypoplasticSnow", "NonlinearSnow", "ScaledSnow", "ShearLimit",
+           "SnowGroove", "SnowLaw", "SnowMemory", "all_constants", "law_class", "law_names", "laws_with",
+           "register_snow_law", "snow_law", "snow_law_from_file", "unregister_snow_law"]

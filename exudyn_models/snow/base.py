@@ -6,17 +6,17 @@ the derivative dp/de the solvers need.  Laws with memory (the snow keeps its
 deformation) carry a state per material point of the snow, which the solver
 commits after each converged load step or time step.
 
-Writing a new law takes a few lines::
+A law declares its constants once, as :class:`analysis.knobs.Knob` objects in
+``constants`` (name, SI unit, default, bounds, the thesis reference), and is
+entered in the law registry by ``@register_snow_law`` (:mod:`.registry`): its
+validation, the command line's ``--snow`` choices and ``--snow-<constant>``
+options, the FMU parameters, the sweep parameters of the carved turn and the
+table of docs/ski.md are generated from that.  docs/contributing.md shows a
+new law in one file.
 
-    from exudyn_models.snow import SnowLaw
-
-    class PowerSnow(SnowLaw):
-        '''p = k e^n for e > 0.'''
-        def __init__(self, k, n):
-            self.k, self.n = k, n
-        def pressure(self, e, state=None):
-            e = np.maximum(e, 0.0)
-            return self.k * e**self.n, self.n * self.k * e**(self.n - 1)
+The law modules of this package import numpy inside their methods, not at the
+top: the command line builds its options from the registry, and its ``--help``
+imports no numpy (tests/skisnow/test_startup.py).
 
 The foundation integrates any memoryless law across the width of the ski by
 Gauss-Legendre quadrature on the contact segment, which is exact for the
@@ -24,9 +24,10 @@ linear law of Eq. 5.6 and reproduces the closed forms f3, m3 of Sec. 5.2.
 """
 from __future__ import annotations
 
-from typing import Any
+import math
+from typing import Any, ClassVar
 
-import numpy as np
+from analysis.knobs import Knob
 
 
 class SnowLaw:
@@ -36,8 +37,15 @@ class SnowLaw:
     has_memory: bool = False
     #: True when the snow also pulls (e < 0 gives p < 0); only test foundations do.
     two_sided: bool = False
-    #: A short name for reports.
+    #: The law's name in the registry, files, the command line and the FMU (registered laws),
+    #: a short name for reports (others).
     name: str = "snow"
+    #: The constants of the law, each declared once (name, SI unit, default, bounds, reference);
+    #: the constructor takes them as keywords.
+    constants: ClassVar[tuple[Knob, ...]] = ()
+    #: True when first loading follows p = stiffness() e exactly (Eq. 5.6); the thesis's
+    #: linear theory (``SeedBVP``) takes such laws only.
+    linear: bool = False
     #: Gauss-Legendre points per smooth piece of the contact segment.  Two are exact
     #: for laws linear in e; smooth nonlinear laws want more.
     quadrature_points: int = 8
@@ -73,9 +81,45 @@ class SnowLaw:
         """Penetrations e > 0 [m] where p(e) has a kink; the width integral is split there."""
         return ()
 
+    def stiffness(self) -> float:
+        """dp/de [N/m^3] on first loading beyond the contact edge: k of Eq. 5.6 for the linear
+        laws; the stiffness of the snow wall (``SideGuidance``) when none is given."""
+        raise ValueError(f"the law {self.describe()} does not say its stiffness; give it where it is needed")
+
     def parameters(self) -> dict[str, float]:
         """The law's constants (SI) for reports and files."""
-        return {}
+        return {knob.name: getattr(self, knob.name) for knob in self.constants}
+
+    # -- the declared constants -------------------------------------------------------------
+    @classmethod
+    def knob(cls, name: str) -> Knob:
+        """The declaration of constant ``name``."""
+        for knob in cls.constants:
+            if knob.name == name:
+                return knob
+        raise KeyError(f"snow law '{cls.name}' has no constant '{name}'; "
+                       f"its constants: {', '.join(k.name for k in cls.constants) or 'none'}")
+
+    @classmethod
+    def checked(cls, name: str, value) -> float:
+        """``value`` of constant ``name`` after its declared bounds, or a one-line ``ValueError``
+        naming the law and the constant."""
+        return cls.knob(name).validate(value, owner=cls.__name__)
+
+    @classmethod
+    def from_constants(cls, **values) -> "SnowLaw":
+        """The law with the given constants (declared names only; the others at their defaults)."""
+        known = {k.name for k in cls.constants}
+        unknown = sorted(set(values) - known)
+        if unknown:
+            raise ValueError(f"snow law '{cls.name}' has no constant(s) {unknown}; "
+                             f"its constants: {', '.join(sorted(known)) or 'none'}")
+        return cls(**values)
+
+    @classmethod
+    def from_document(cls, doc: dict) -> "SnowLaw":
+        """The law from a snow-law JSON document ``{"law": name, <constant>: value, ...}``."""
+        return cls.from_constants(**{k: v for k, v in doc.items() if k != "law"})
 
     def describe(self) -> str:
         args = ", ".join(f"{k}={v:.4g}" for k, v in self.parameters().items())
@@ -87,6 +131,6 @@ class SnowLaw:
 
 def check_positive(name: str, value: float, law: str) -> float:
     value = float(value)
-    if not (value > 0 and np.isfinite(value)):
+    if not (value > 0 and math.isfinite(value)):
         raise ValueError(f"{law}: {name} must be a positive finite number, got {value}")
     return value

@@ -1,11 +1,21 @@
 """Elastic snow, Eq. 5.6: p = k e for e >= 0 and 0 otherwise."""
 from __future__ import annotations
 
-import numpy as np
+from analysis.knobs import Knob
 
-from .base import SnowLaw, check_positive
+from .base import SnowLaw
+from .registry import register_snow_law
+
+#: The snow hardness k of Eq. 5.6, declared once: the default is the thesis's "rather soft snow"
+#: of Sec. 5.2 (Tab. 5.2-5.4); 5e6 to 1e11 N/m^3 are quoted as reasonable.
+HARDNESS = Knob("k", 6.25e6, "N/m^3", lower=0.0, closed="right",
+                description="snow hardness: pressure per penetration (soft 6.25e6; 5e6 to 1e11 reasonable)",
+                reference="Mössner, Eq. 5.6, Sec. 5.2")
+#: k of the thesis's soft snow [N/m^3] (Sec. 5.2): the default of every model on snow
+SOFT_SNOW = HARDNESS.default
 
 
+@register_snow_law
 class ElasticSnow(SnowLaw):
     """p = k e for e >= 0, zero otherwise (Eq. 5.6); k [N/m^3] is the snow hardness.
 
@@ -20,18 +30,22 @@ class ElasticSnow(SnowLaw):
     """
 
     name = "elastic"
+    constants = (HARDNESS,)
+    linear = True
     quadrature_points = 2
 
-    def __init__(self, k: float = 6.25e6, *, two_sided: bool = False):
-        self.k = check_positive("k", k, "ElasticSnow")
+    def __init__(self, k: float = SOFT_SNOW, *, two_sided: bool = False):
+        self.k = self.checked("k", k)
         self.two_sided = bool(two_sided)
 
     def pressure(self, e, state=None):
+        import numpy as np
+
         e = np.asarray(e, dtype=float)
         if self.two_sided:
             return self.k * e, np.full_like(e, self.k)
         inside = e > 0
         return np.where(inside, self.k * e, 0.0), np.where(inside, self.k, 0.0)
 
-    def parameters(self):
-        return {"k": self.k}
+    def stiffness(self) -> float:
+        return self.k

@@ -13,10 +13,16 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numpy as np
+from analysis.knobs import Knob
 
-from .base import SnowLaw, check_positive
-from .elastic import ElasticSnow
+from .base import SnowLaw
+from .elastic import HARDNESS, SOFT_SNOW, ElasticSnow
+from .registry import register_snow_law
+
+#: k_u / k: unloading and reloading are this many times stiffer than first loading (abstract 6.7)
+UNLOADING_RATIO = Knob("unloading_ratio", 10.0, "", lower=1.0,
+                       description="unloading stiffness / loading stiffness (at least 1)",
+                       reference="Mössner, abstract 6.7")
 
 
 @dataclass
@@ -30,31 +36,47 @@ class SnowMemory:
         return SnowMemory(self.e_max.copy(), self.p_max.copy())
 
 
+@register_snow_law
 class HypoplasticSnow(SnowLaw):
     """Virgin loading on ``virgin`` (default ElasticSnow(k)), unloading with stiffness
     ``unloading_ratio`` times the virgin stiffness at e_max [Pa/m]."""
 
     name = "hypoplastic"
+    constants = (HARDNESS, UNLOADING_RATIO)
     has_memory = True
 
-    def __init__(self, k: float = 6.25e6, *, unloading_ratio: float = 10.0,
+    def __init__(self, k: float = SOFT_SNOW, *, unloading_ratio: float = UNLOADING_RATIO.default,
                  virgin: SnowLaw | None = None):
         self.virgin = virgin if virgin is not None else ElasticSnow(k)
         if self.virgin.has_memory or self.virgin.two_sided:
             raise ValueError("HypoplasticSnow: the virgin law must be a memoryless, contact-only law")
-        self.unloading_ratio = check_positive("unloading_ratio", unloading_ratio, "HypoplasticSnow")
-        if self.unloading_ratio < 1:
+        if isinstance(unloading_ratio, (int, float)) and 0 < unloading_ratio < 1:
             raise ValueError(f"HypoplasticSnow: unloading must be at least as stiff as loading, "
-                             f"got unloading_ratio = {unloading_ratio}")
+                             f"got unloading_ratio = {unloading_ratio} (Mössner, abstract 6.7)")
+        self.unloading_ratio = self.checked("unloading_ratio", unloading_ratio)
+
+    @property
+    def linear(self) -> bool:
+        """First loading is the virgin law: linear when that is (Eq. 5.6)."""
+        return self.virgin.linear
+
+    def stiffness(self) -> float:
+        return self.virgin.stiffness()
 
     def initial_state(self, shape):
+        import numpy as np
+
         return SnowMemory(np.zeros(shape), np.zeros(shape))
 
     def _unloading_stiffness(self, state: SnowMemory) -> np.ndarray:
+        import numpy as np
+
         _, dp = self.virgin.pressure(np.maximum(state.e_max, 1e-9))
         return self.unloading_ratio * np.maximum(dp, 1e-12)
 
     def pressure(self, e, state=None):
+        import numpy as np
+
         e = np.asarray(e, dtype=float)
         p_v, dp_v = self.virgin.pressure(e)
         if state is None:
@@ -68,6 +90,8 @@ class HypoplasticSnow(SnowLaw):
         return p, dp
 
     def updated_state(self, e, state):
+        import numpy as np
+
         e = np.asarray(e, dtype=float)
         deeper = e > state.e_max
         p_v, _ = self.virgin.pressure(e)
@@ -75,6 +99,8 @@ class HypoplasticSnow(SnowLaw):
 
     def permanent_set(self, state: SnowMemory) -> np.ndarray:
         """Depth of the groove the snow keeps, e_max - p_max / k_u [m]."""
+        import numpy as np
+
         return np.maximum(state.e_max - state.p_max / self._unloading_stiffness(state), 0.0)
 
     def parameters(self):

@@ -9,11 +9,22 @@ and b [Pa/m].
 """
 from __future__ import annotations
 
-import numpy as np
 
-from .base import SnowLaw, check_positive
+from analysis.knobs import Knob
+
+from .base import SnowLaw
+from .elastic import SOFT_SNOW
+from .registry import register_snow_law
+
+THRESHOLD = Knob("a", 2.0e4, "Pa", lower=0.0, description="threshold pressure at first contact",
+                 reference="Mössner, abstract 6.5")
+SLOPE = Knob("b", SOFT_SNOW, "Pa/m", lower=0.0, closed="right", description="stiffness beyond the threshold",
+             reference="Mössner, abstract 6.5")
+RAMP = Knob("ramp", 1e-4, "m", lower=0.0, description="penetration over which the threshold is spread "
+            "(numerical; 0: the law as printed)", reference="docs/ski.md")
 
 
+@register_snow_law
 class NonlinearSnow(SnowLaw):
     """p = a + b e for e > 0, zero otherwise (abstract 6.5); a [Pa], b [Pa/m].
 
@@ -24,17 +35,23 @@ class NonlinearSnow(SnowLaw):
     """
 
     name = "nonlinear"
+    constants = (THRESHOLD, SLOPE, RAMP)
     quadrature_points = 2
 
-    def __init__(self, a: float, b: float, *, ramp: float = 1e-4, coefficients: dict | None = None):
-        self.a = float(a)
-        if not (self.a >= 0 and np.isfinite(self.a)):
-            raise ValueError(f"NonlinearSnow: a must be >= 0, got {a}")
-        self.b = check_positive("b", b, "NonlinearSnow")
-        self.ramp = float(ramp)
-        if self.ramp < 0:
-            raise ValueError(f"NonlinearSnow: ramp must be >= 0, got {ramp}")
+    def __init__(self, a: float = THRESHOLD.default, b: float = SLOPE.default, *, ramp: float = RAMP.default,
+                 coefficients: dict | None = None):
+        self.a = self.checked("a", a)
+        self.b = self.checked("b", b)
+        self.ramp = self.checked("ramp", ramp)
         self.coefficients = coefficients   # c1..c4, hardness: then a follows the edge angle
+
+    @classmethod
+    def from_document(cls, doc: dict) -> "NonlinearSnow":
+        """``{"law": "nonlinear", "a": ..., "b": ...}`` or a penetration-test fit (keys c1..c4)."""
+        return cls.from_fit(doc) if "c1" in doc else super().from_document(doc)
+
+    def stiffness(self) -> float:
+        return self.b
 
     @classmethod
     def from_coefficients(cls, c1: float, c2: float, c3: float, c4: float, *,
@@ -74,6 +91,8 @@ class NonlinearSnow(SnowLaw):
                                                edge_angle=abs(edge_angle), ramp=self.ramp)
 
     def pressure(self, e, state=None):
+        import numpy as np
+
         e = np.asarray(e, dtype=float)
         inside = e > 0
         if self.ramp > 0:
@@ -91,5 +110,3 @@ class NonlinearSnow(SnowLaw):
     def contact_pressure(self, state=None):
         return 0.0 if self.ramp > 0 else self.a
 
-    def parameters(self):
-        return {"a": self.a, "b": self.b, "ramp": self.ramp}

@@ -30,6 +30,7 @@ class ScaledSnow(SnowLaw):
         self.law = law
         self.scale = check_positive("scale", scale, "ScaledSnow")
         self.two_sided = law.two_sided
+        self.linear = law.linear
         self.quadrature_points = law.quadrature_points
         self.name = f"{law.name} x {self.scale:.3g}"
 
@@ -46,6 +47,9 @@ class ScaledSnow(SnowLaw):
 
     def breakpoints(self):
         return self.law.breakpoints()
+
+    def stiffness(self) -> float:
+        return self.scale * self.law.stiffness()
 
     def parameters(self):
         return {**self.law.parameters(), "scale": self.scale}

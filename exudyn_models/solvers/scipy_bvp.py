@@ -19,7 +19,8 @@ seed's iteration on Mx.  The ski is cut where the load jumps (the boot edges
 and the binding); the pieces are solved together on a common parameter
 s in [0, 1] with scipy.integrate.solve_bvp (collocation needs a continuous
 right-hand side on each piece; the thesis used shooting with a damped Newton
-method, which is the same problem).  Only ElasticSnow is supported.
+method, which is the same problem).  The snow is linear on first loading,
+p = k e (Eq. 5.6): ``ElasticSnow`` or any law with ``linear`` true, k its ``stiffness()``.
 """
 from __future__ import annotations
 
@@ -30,7 +31,8 @@ from scipy.integrate import solve_bvp
 
 from ..constants import G
 from ..ski import Ski
-from ..snow import ElasticSnow
+from ..beam.mesh import BOOT_HALF_LENGTH
+from ..snow.base import SnowLaw
 from .running_surface import RunningSurface
 from .static import ConvergenceError
 
@@ -84,7 +86,7 @@ class BVPSolution:
     message: str
     niter: int
     ski: Ski
-    law: ElasticSnow
+    law: SnowLaw
     edge_angle: float
 
     @property
@@ -101,13 +103,14 @@ class BVPSolution:
 
 
 class SeedBVP:
-    """Mössner's beam-on-snow problem for one ski and elastic snow, solved with scipy."""
+    """Mössner's beam-on-snow problem for one ski and linear snow (Eq. 5.6), solved with scipy."""
 
-    def __init__(self, ski: Ski, snow: ElasticSnow, *, boot_half_length: float = 0.15,
+    def __init__(self, ski: Ski, snow: SnowLaw, *, boot_half_length: float = BOOT_HALF_LENGTH,
                  dead_load: bool = True, g: float = G, nodes: int = 200, tol: float = 1e-4):
-        if not isinstance(snow, ElasticSnow):
-            raise TypeError(f"SeedBVP implements Mössner's closed forms for ElasticSnow only, got {snow.describe()}")
-        self.ski, self.snow, self.k, self.two_sided = ski, snow, snow.k, snow.two_sided
+        if not snow.linear:
+            raise TypeError(f"SeedBVP implements Mössner's closed forms for snow linear on first loading, "
+                            f"p = k e (Eq. 5.6), only; got {snow.describe()}")
+        self.ski, self.snow, self.k, self.two_sided = ski, snow, snow.stiffness(), snow.two_sided
         self.a, self.dead_load, self.g = boot_half_length, dead_load, g
         self.nodes, self.tol = nodes, tol
         self._last = None

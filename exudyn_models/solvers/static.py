@@ -16,14 +16,14 @@ import numpy as np
 
 from ..beam import BootLoad, SkiSystem
 from ..foundation import SurfaceState
+from ..snow.elastic import SOFT_SNOW
 from ..snow.scaled import ScaledSnow, secant_stiffness
 from .running_surface import RunningSurface
 
 
-#: Snow stiffness [N/m^3] on which Newton converges from the rigid ski: the soft snow of the
-#: thesis (Mössner, Sec. 5.2, k = 6.25e6 N/m^3); harder snow is reached from it by the
-#: snow-stiffness continuation (``_stiffness_continuation``).
-SOFT_SNOW = 6.25e6
+# SOFT_SNOW [N/m^3], the soft snow of the thesis (Mössner, Sec. 5.2, ElasticSnow's default k), is the
+# stiffness on which Newton converges from the rigid ski; harder snow is reached from it by the
+# snow-stiffness continuation (``_stiffness_continuation``).
 #: Stiffness ratio per solve of that continuation.
 STIFFNESS_STEP = 4.0
 

@@ -44,7 +44,7 @@ from analysis.turns import NoCarvedTurnError, solve_skiing_equation, turn_forces
 
 from ..beam import G, BootLoad, SkiSystem
 from ..ski import Ski
-from ..snow import ElasticSnow, ScaledSnow, ShearLimit, SnowLaw
+from ..snow import ScaledSnow, ShearLimit, SnowLaw
 from ..solvers import ConvergenceError, NoTurnRadiusError, SeedBVP, solve_static
 from .conditioning import Conditioning, conditioning
 
@@ -244,9 +244,7 @@ class CarvedTurnSolver:
     def static_with_stiffer_snow(self, Fz: float, phi: float, factor: float):
         """The static state under (Fz, phi [rad]) on the snow with its stiffness times ``factor``."""
         if self.model == "seed":
-            if not isinstance(self.snow, ElasticSnow):
-                raise TypeError("the thesis's model (--model seed) solves ElasticSnow only")
-            bvp = SeedBVP(self.ski, ElasticSnow(self.snow.k * factor, two_sided=self.snow.two_sided),
+            bvp = SeedBVP(self.ski, ScaledSnow(self.snow, factor),
                           g=self.g, tol=self.bvp.tol)
             bvp._last = self.bvp._last
             return bvp.solve(Fz, phi)

@@ -16,12 +16,12 @@ from analysis.seed_tables import seed_table
 from analysis.turns import turn_radius_hard, turn_radius_soft
 
 from ..ski import preset
-from ..snow import ElasticSnow
+from ..snow import SOFT_SNOW, ElasticSnow
 from .carved_turn import CarvedTurnSolver, TurnConditions
 
 MODEL_NAMES = {"exudyn": "exudyn", "seed": "thesis's linear-beam"}   # 'seed': Mössner's linear theory
 
-MASS, SLOPE_DEG, K = 80.0, 20.0, 6.25e6
+MASS, SLOPE_DEG, K = 80.0, 20.0, SOFT_SNOW       # kg, deg, N/m^3 (Sec. 5.3)
 
 
 @dataclass
