@@ -103,8 +103,8 @@ class Knob:
         if self.lower == 0 and self.upper is None:
             unit = f" of {self.unit}" if self.unit else ""
             if self.closed in ("right", "neither"):
-                return f"be a positive finite number{unit}"
-            return f"be a finite number{unit} >= 0"
+                return f"be a positive number{unit}"
+            return f"be a number{unit} >= 0"
         if self.lower is None and self.upper is None:
             return "be a finite number"
         return f"lie in {self.valid_range()}"
@@ -115,6 +115,11 @@ class Knob:
         left = "(" if self.closed in ("right", "neither") else "["
         right = ")" if self.closed in ("left", "neither") else "]"
         return f"{left}{lo}, {hi}{right}" + (f" {self.unit}" if self.unit else "")
+
+    @property
+    def label(self) -> str:
+        """The words before a colon in ``description`` ("snow hardness"), else ''."""
+        return self.description.split(":", 1)[0].strip() if ":" in self.description else ""
 
     def renamed(self, name: str, **changes) -> "Knob":
         """The same knob under another name (e.g. ``snow_k`` for a law's ``k``), other fields as given."""

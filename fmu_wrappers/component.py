@@ -74,8 +74,28 @@ class Variable:
         raise TypeError(f"variable '{self.name}': start must be float, int, bool or str")
 
 
+class DeclaredVariables:
+    """A component's ``variables`` made anew each time they are read: variables generated from a
+    registry (the snow laws' constants) include what was registered after the class was defined."""
+
+    def __init__(self, make):
+        self.make = make
+
+    def __get__(self, obj, owner=None) -> tuple[Variable, ...]:
+        return tuple(self.make())
+
+
 def parameter(name, start, unit=DIMENSIONLESS, description="", tunable=False) -> Variable:
     return Variable(name, "parameter", start, unit, description, "tunable" if tunable else "fixed")
+
+
+def knob_parameter(knob, name: str | None = None, tunable: bool = False) -> Variable:
+    """The parameter of a model's declared knob (``analysis.knobs.Knob``): its default, SI unit,
+    meaning and reference, under ``name`` (default the knob's)."""
+    from .units import fmi_unit
+
+    reference = f" ({knob.reference})" if knob.reference else ""
+    return parameter(name or knob.name, knob.default, fmi_unit(knob.unit), f"{knob.description}{reference}", tunable)
 
 
 def input_(name, start, unit=DIMENSIONLESS, description="") -> Variable:
@@ -104,6 +124,7 @@ class Component:
     time_tolerance: ClassVar[float] = 1e-9
 
     def __init__(self):
+        self.variables = tuple(self.variables)        # one instance, one set (DeclaredVariables)
         names = [v.name for v in self.variables]
         if len(set(names)) != len(names):
             raise ValueError(f"{self.model_name}: duplicate variable names")

@@ -29,11 +29,26 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
-from .component import ComponentError, StepRejected, input_, output, parameter
+from exudyn_models.snow import ElasticSnow, all_constants, law_class, law_names, laws_with
+
+from .component import ComponentError, DeclaredVariables, StepRejected, input_, knob_parameter, output, parameter
 from .exudyn_component import ExudynComponent, ExudynSystem
 
 STRAIGHT = 1.0e4      # m: the turn radius reported for a ski that does not carve a circle
-SNOW_LAWS = ("elastic", "hypoplastic", "nonlinear")
+
+
+def snow_law_parameters():
+    """``snow_law`` and one ``snow_<constant>`` parameter per constant of the registered snow laws
+    (``exudyn_models.snow``), generated from the laws' declarations."""
+    laws = law_names()
+    choice = parameter("snow_law", ElasticSnow.name, description="snow law of exudyn_models.snow, one of "
+                       + ", ".join(f"'{name}'" for name in laws) + " (docs/ski.md); a law with memory "
+                       "remembers its groove on the snow")
+    return (choice,) + tuple(
+        knob_parameter(knob.renamed(knob.name, description=f"{knob.description}; laws "
+                                                              f"{', '.join(laws_with(knob.name))}"),
+                       f"snow_{knob.name}")
+        for knob in all_constants())
 
 
 def snow_parameters():
@@ -42,12 +57,7 @@ def snow_parameters():
         parameter("preset", "A", description="ski preset (exudyn_models.ski.PRESETS: A, B of Tab. 5.1, "
                   "4.1-V/B/A/H of Tab. 4.1); ignored when ski_file is given"),
         parameter("ski_file", "", description="CSV ski table (columns of docs/ski.md); empty: use the preset"),
-        parameter("snow_law", "elastic", description="'elastic' (Eq. 5.6), 'hypoplastic' (abstract 6.7, "
-                  "the groove remembered on the snow) or 'nonlinear' (p = a + b e, abstract 6.5)"),
-        parameter("snow_k", 6.25e6, "N/m3", "snow hardness k of the elastic and hypoplastic laws"),
-        parameter("unloading_ratio", 10.0, description="hypoplastic law: unloading stiffness / loading stiffness"),
-        parameter("snow_a", 2.0e4, "Pa", "nonlinear law: threshold pressure a"),
-        parameter("snow_b", 6.25e6, "Pa/m", "nonlinear law: stiffness b"),
+        *snow_law_parameters(),
         parameter("p_ult", 100e3, "Pa", "ultimate shear pressure of the snow wall (abstract 6.5); 0: no wall"),
         parameter("friction", 0.05, description="coefficient of snow friction mu"),
         parameter("elements", 16, description="ANCF beam elements of a ski"),
@@ -62,7 +72,6 @@ def build_snow(values: dict, name: str):
     naming the parameter when one is bad."""
     from exudyn_models.foundation import CoulombFriction, SideGuidance
     from exudyn_models.ski import Ski, preset
-    from exudyn_models.snow import snow_law
 
     ski_file = str(values["ski_file"])
     try:
@@ -77,13 +86,17 @@ def build_snow(values: dict, name: str):
     except ValueError as exc:
         raise ComponentError(f"{name}: parameter {'ski_file' if ski_file else 'preset'}: {exc}") from None
     law = str(values["snow_law"])
-    constants = {"elastic": {"k": values["snow_k"]},
-                 "hypoplastic": {"k": values["snow_k"], "unloading_ratio": values["unloading_ratio"]},
-                 "nonlinear": {"a": values["snow_a"], "b": values["snow_b"]}}
-    if law not in constants:
-        raise ComponentError(f"{name}: unknown snow_law '{law}'; laws: {', '.join(SNOW_LAWS)}")
     try:
-        snow = snow_law(law, **constants[law])
+        cls = law_class(law)
+    except ValueError:
+        raise ComponentError(f"{name}: unknown snow_law '{law}'; laws: {', '.join(law_names())}") from None
+    try:
+        constants = {k.name: k.validate(values[f"snow_{k.name}"], owner=f"{name}: parameter snow_{k.name}")
+                     for k in cls.constants}
+    except ValueError as exc:
+        raise ComponentError(str(exc)) from None
+    try:
+        snow = cls.from_constants(**constants)
     except ValueError as exc:
         raise ComponentError(f"{name}: snow law parameters: {exc}") from None
     mu, p_ult = float(values["friction"]), float(values["p_ult"])
@@ -132,6 +145,52 @@ class SnowSystemComponent(ExudynComponent):
             raise ComponentError(f"{self.model_name}: the saved state does not fit this model: {exc}") from None
 
 
+#: the ski FMU's own variables (after the shared ones of snow_parameters())
+SKI_VARIABLES = (
+    parameter("drive", "loads", description="'loads' (binding forces in, binding motion out) or 'motion' "
+              "(binding sink in, reactions out)"),
+    parameter("edge_control", "angle", description="'angle' (input edge_angle prescribed at the binding) or "
+              "'torque' (input edging_torque, the ski rolls freely)"),
+    parameter("speed", 10.0, "m/s", "speed along the track", tunable=True),
+    parameter("slope_angle", 0.0, "rad", "slope inclination alpha"),
+    parameter("initial_track_angle", 0.0, "rad", "track angle beta at the start (0: traverse)"),
+    parameter("initial_edge_angle", math.radians(20.0), "rad", "edge angle at the start (> 0: left edge, "
+              "the turn goes to the left)"),
+    parameter("initial_normal_force", 800.0, "N", "normal binding force of the static start"),
+    input_("binding_force_normal", 800.0, "N", "normal force of the binding on the ski, into the snow "
+           "(drive 'loads')"),
+    input_("binding_force_lateral", 0.0, "N", "lateral force across the base toward the loaded edge "
+           "(drive 'loads')"),
+    input_("edging_torque", 0.0, "N.m", "torque rolling the ski onto its loaded edge (edge_control 'torque')"),
+    input_("edge_angle", math.radians(20.0), "rad", "edge angle at the binding (edge_control 'angle')"),
+    input_("binding_sink", 0.0, "m", "sink of the binding below the snow surface (drive 'motion')"),
+    input_("binding_sink_rate", 0.0, "m/s", "its rate (drive 'motion'; the sink ramps within a step)"),
+    output("binding_displacement", 0.0, "m", "binding motion along its normal into the snow (from the "
+           "undeformed ski on the snow surface)"),
+    output("binding_velocity", 0.0, "m/s", "its rate"),
+    output("binding_reaction_longitudinal", 0.0, "N", "force of the binding on the ski along the ski"),
+    output("binding_reaction_lateral", 0.0, "N", "force of the binding on the ski across the base toward "
+           "the loaded edge, i.e. into the turn (large and > 0: the snow does not hold the ski)"),
+    output("binding_reaction_normal", 0.0, "N", "force of the binding on the ski into the snow"),
+    output("binding_torque_edging", 0.0, "N.m", "torque of the binding rolling the ski onto its loaded edge"),
+    output("binding_torque_pitch", 0.0, "N.m", "torque about the lateral axis"),
+    output("binding_torque_yaw", 0.0, "N.m", "torque about the normal"),
+    output("ski_edge_angle", 0.0, "rad", "edge angle of the ski at the binding"),
+    output("penetration", 0.0, "m", "deepest penetration of the loaded edge (Eq. 5.7)"),
+    output("tail_penetration", 0.0, "m", "mean edge penetration over the rear quarter of the contact length"),
+    output("contact_area", 0.0, "m2", "area of the running surface in contact with the snow"),
+    output("max_pressure", 0.0, "Pa", "largest snow pressure on the running surface"),
+    output("skidding", False, description="the snow does not hold the ski in the turn (the binding must "
+           "push it inward, Eq. 4.4) or the snow wall is sheared off over half the contact length"),
+    output("lateral_slip", 0.0, "m/s", "speed of the loaded edge out of its groove"),
+    output("turn_radius", STRAIGHT, "m", "radius the ski carves: least-squares circle through its loaded edge "
+           "(Eq. 4.13/4.14); 1e4 m when straight"),
+    output("track_x", 0.0, "m", "binding position X on the slope (horizontal)"),
+    output("track_y", 0.0, "m", "binding position Y on the slope (down the fall line)"),
+    output("track_angle", 0.0, "rad", "track angle beta of the binding"),
+)
+
+
 class SkiComponent(SnowSystemComponent):
     """One flexible ski on snow, guided along a carved track and driven at its binding."""
 
@@ -141,49 +200,7 @@ class SkiComponent(SnowSystemComponent):
                    "or motion; outputs binding reactions, penetration, pressure, skidding and the carved radius.")
     default_step = 1e-3
     default_stop_time = 0.5
-    variables = snow_parameters() + (
-        parameter("drive", "loads", description="'loads' (binding forces in, binding motion out) or 'motion' "
-                  "(binding sink in, reactions out)"),
-        parameter("edge_control", "angle", description="'angle' (input edge_angle prescribed at the binding) or "
-                  "'torque' (input edging_torque, the ski rolls freely)"),
-        parameter("speed", 10.0, "m/s", "speed along the track", tunable=True),
-        parameter("slope_angle", 0.0, "rad", "slope inclination alpha"),
-        parameter("initial_track_angle", 0.0, "rad", "track angle beta at the start (0: traverse)"),
-        parameter("initial_edge_angle", math.radians(20.0), "rad", "edge angle at the start (> 0: left edge, "
-                  "the turn goes to the left)"),
-        parameter("initial_normal_force", 800.0, "N", "normal binding force of the static start"),
-        input_("binding_force_normal", 800.0, "N", "normal force of the binding on the ski, into the snow "
-               "(drive 'loads')"),
-        input_("binding_force_lateral", 0.0, "N", "lateral force across the base toward the loaded edge "
-               "(drive 'loads')"),
-        input_("edging_torque", 0.0, "N.m", "torque rolling the ski onto its loaded edge (edge_control 'torque')"),
-        input_("edge_angle", math.radians(20.0), "rad", "edge angle at the binding (edge_control 'angle')"),
-        input_("binding_sink", 0.0, "m", "sink of the binding below the snow surface (drive 'motion')"),
-        input_("binding_sink_rate", 0.0, "m/s", "its rate (drive 'motion'; the sink ramps within a step)"),
-        output("binding_displacement", 0.0, "m", "binding motion along its normal into the snow (from the "
-               "undeformed ski on the snow surface)"),
-        output("binding_velocity", 0.0, "m/s", "its rate"),
-        output("binding_reaction_longitudinal", 0.0, "N", "force of the binding on the ski along the ski"),
-        output("binding_reaction_lateral", 0.0, "N", "force of the binding on the ski across the base toward "
-               "the loaded edge, i.e. into the turn (large and > 0: the snow does not hold the ski)"),
-        output("binding_reaction_normal", 0.0, "N", "force of the binding on the ski into the snow"),
-        output("binding_torque_edging", 0.0, "N.m", "torque of the binding rolling the ski onto its loaded edge"),
-        output("binding_torque_pitch", 0.0, "N.m", "torque about the lateral axis"),
-        output("binding_torque_yaw", 0.0, "N.m", "torque about the normal"),
-        output("ski_edge_angle", 0.0, "rad", "edge angle of the ski at the binding"),
-        output("penetration", 0.0, "m", "deepest penetration of the loaded edge (Eq. 5.7)"),
-        output("tail_penetration", 0.0, "m", "mean edge penetration over the rear quarter of the contact length"),
-        output("contact_area", 0.0, "m2", "area of the running surface in contact with the snow"),
-        output("max_pressure", 0.0, "Pa", "largest snow pressure on the running surface"),
-        output("skidding", False, description="the snow does not hold the ski in the turn (the binding must "
-               "push it inward, Eq. 4.4) or the snow wall is sheared off over half the contact length"),
-        output("lateral_slip", 0.0, "m/s", "speed of the loaded edge out of its groove"),
-        output("turn_radius", STRAIGHT, "m", "radius the ski carves: least-squares circle through its loaded edge "
-               "(Eq. 4.13/4.14); 1e4 m when straight"),
-        output("track_x", 0.0, "m", "binding position X on the slope (horizontal)"),
-        output("track_y", 0.0, "m", "binding position Y on the slope (down the fall line)"),
-        output("track_angle", 0.0, "rad", "track angle beta of the binding"),
-    )
+    variables = DeclaredVariables(lambda: snow_parameters() + SKI_VARIABLES)
 
     # -- model ----------------------------------------------------------------------------------
     def _build_system(self) -> ExudynSystem:

@@ -17,8 +17,41 @@ import math
 
 from exudyn.itemInterface import LoadForceVector, MarkerBodyPosition
 
-from .component import ComponentError, input_, output, parameter
+from exudyn_models.dynamics.sledge import EDGE_ANGLE
+
+from .component import ComponentError, DeclaredVariables, input_, knob_parameter, output, parameter
 from .ski import STRAIGHT, SnowSystemComponent, build_snow, snow_parameters
+
+
+#: the sledge FMU's own variables (after the shared ones of snow_parameters())
+SLEDGE_VARIABLES = (
+    parameter("mass", 75.0, "kg", "total mass of the sledge with its skis"),
+    knob_parameter(EDGE_ANGLE),
+    parameter("slope_angle", math.radians(13.0), "rad", "slope inclination (the thesis: 8 to 13 deg)"),
+    parameter("initial_track_angle", math.radians(20.0), "rad", "heading beta at the release"),
+    parameter("initial_speed", 3.0, "m/s", "speed at the release"),
+    parameter("track_width", 0.40, "m", "distance of the skis (assumption: not in the thesis)"),
+    parameter("com_height", 0.30, "m", "height of the centre of mass over the bindings (assumption)"),
+    input_("push_force_x", 0.0, "N", "force on the frame along the slope's horizontal X"),
+    input_("push_force_y", 0.0, "N", "force on the frame down the fall line Y"),
+    output("com_x", 0.0, "m", "centre of mass X on the slope"),
+    output("com_y", 0.0, "m", "centre of mass Y (down the fall line)"),
+    output("outer_x", 0.0, "m", "binding of the outer (right) ski, X"),
+    output("outer_y", 0.0, "m", "binding of the outer (right) ski, Y"),
+    output("speed", 0.0, "m/s", "speed of the centre of mass"),
+    output("heading", 0.0, "rad", "heading (track angle beta) of the frame"),
+    output("sideslip", 0.0, "rad", "direction of motion minus heading (< 0: sliding out of the turn)"),
+    output("yaw_rate", 0.0, "rad/s", "turning rate of the frame"),
+    output("turn_radius", STRAIGHT, "m", "radius of the path, speed / yaw rate (1e4 m when straight)"),
+    output("carving_radius", STRAIGHT, "m", "least-squares circle through the outer ski's loaded edge"),
+    output("penetration", 0.0, "m", "deepest edge penetration of the outer ski"),
+    output("tail_penetration", 0.0, "m", "mean edge penetration of the outer ski's rear quarter"),
+    output("max_pressure", 0.0, "Pa", "largest pressure under the outer ski"),
+    output("contact_area", 0.0, "m2", "contact area of both skis"),
+    output("outer_normal_force", 0.0, "N", "snow force on the outer ski along the slope normal"),
+    output("inner_normal_force", 0.0, "N", "snow force on the inner ski along the slope normal"),
+    output("skidding", False, description="the outer ski skids over more than half its contact length"),
+)
 
 
 class SledgeComponent(SnowSystemComponent):
@@ -29,34 +62,7 @@ class SledgeComponent(SnowSystemComponent):
                    "slope (Mössner, Sec. 4.3.1): track, speed, turn radius, sideslip, penetration, skidding.")
     default_step = 5e-3
     default_stop_time = 0.5
-    variables = snow_parameters() + (
-        parameter("mass", 75.0, "kg", "total mass of the sledge with its skis"),
-        parameter("edge_angle", math.radians(18.0), "rad", "edge angle of both skis (the thesis: 18 deg)"),
-        parameter("slope_angle", math.radians(13.0), "rad", "slope inclination (the thesis: 8 to 13 deg)"),
-        parameter("initial_track_angle", math.radians(20.0), "rad", "heading beta at the release"),
-        parameter("initial_speed", 3.0, "m/s", "speed at the release"),
-        parameter("track_width", 0.40, "m", "distance of the skis (assumption: not in the thesis)"),
-        parameter("com_height", 0.30, "m", "height of the centre of mass over the bindings (assumption)"),
-        input_("push_force_x", 0.0, "N", "force on the frame along the slope's horizontal X"),
-        input_("push_force_y", 0.0, "N", "force on the frame down the fall line Y"),
-        output("com_x", 0.0, "m", "centre of mass X on the slope"),
-        output("com_y", 0.0, "m", "centre of mass Y (down the fall line)"),
-        output("outer_x", 0.0, "m", "binding of the outer (right) ski, X"),
-        output("outer_y", 0.0, "m", "binding of the outer (right) ski, Y"),
-        output("speed", 0.0, "m/s", "speed of the centre of mass"),
-        output("heading", 0.0, "rad", "heading (track angle beta) of the frame"),
-        output("sideslip", 0.0, "rad", "direction of motion minus heading (< 0: sliding out of the turn)"),
-        output("yaw_rate", 0.0, "rad/s", "turning rate of the frame"),
-        output("turn_radius", STRAIGHT, "m", "radius of the path, speed / yaw rate (1e4 m when straight)"),
-        output("carving_radius", STRAIGHT, "m", "least-squares circle through the outer ski's loaded edge"),
-        output("penetration", 0.0, "m", "deepest edge penetration of the outer ski"),
-        output("tail_penetration", 0.0, "m", "mean edge penetration of the outer ski's rear quarter"),
-        output("max_pressure", 0.0, "Pa", "largest pressure under the outer ski"),
-        output("contact_area", 0.0, "m2", "contact area of both skis"),
-        output("outer_normal_force", 0.0, "N", "snow force on the outer ski along the slope normal"),
-        output("inner_normal_force", 0.0, "N", "snow force on the inner ski along the slope normal"),
-        output("skidding", False, description="the outer ski skids over more than half its contact length"),
-    )
+    variables = DeclaredVariables(lambda: snow_parameters() + SLEDGE_VARIABLES)
 
     def _build_system(self) -> ExudynSystem:
         from exudyn_models.dynamics import Sledge
@@ -67,8 +73,10 @@ class SledgeComponent(SnowSystemComponent):
                            ("com_height", v["com_height"] > 0), ("initial_speed", v["initial_speed"] >= 0)):
             if not rule:
                 raise ComponentError(f"{self.model_name}: parameter {name} must be > 0, got {v[name]!r}")
-        if not 0.0 < v["edge_angle"] < math.pi / 2:
-            raise ComponentError(f"{self.model_name}: parameter edge_angle must lie in (0, 90) deg")
+        try:
+            EDGE_ANGLE.validate(v["edge_angle"], owner=f"{self.model_name}: parameter edge_angle")
+        except ValueError as exc:
+            raise ComponentError(str(exc)) from None
         if not 0.0 <= v["slope_angle"] < math.pi / 2:
             raise ComponentError(f"{self.model_name}: parameter slope_angle must lie in [0, 90) deg")
         def make():

@@ -39,6 +39,11 @@ def check_unit(unit: str) -> str:
     return unit
 
 
+def fmi_unit(unit: str) -> str:
+    """The FMU's name of an SI unit as the models write it ('N/m^3' -> 'N/m3', '' -> '1')."""
+    return check_unit(unit.replace("^", "") or DIMENSIONLESS)
+
+
 def unit_definitions(used: list[str]) -> Element:
     """The ``<UnitDefinitions>`` element for the units in ``used`` (in first-use order)."""
     root = Element("UnitDefinitions")

@@ -30,6 +30,7 @@ from exudyn.itemInterface import (CoordinateConstraint, LoadMassProportional, Ma
                                   ObjectJointGeneric, ObjectRigidBody)
 
 from analysis.cases.plausibility import check_radians
+from analysis.knobs import Knob
 
 from ..foundation import CoulombFriction, SideGuidance, StillSnow
 from ..ski import Ski
@@ -48,6 +49,12 @@ def _rot_z(psi: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
+#: The edge angle of both skis, declared once (the model, ``skisnow sledge --edge-deg`` and the sledge FMU
+#: read it): the thesis's sledge ran at 18 deg; both skis stand on their left edges, 0 < angle < 90 deg.
+EDGE_ANGLE = Knob("edge_angle", math.radians(18.0), "rad", lower=0.0, upper=math.pi / 2, closed="neither",
+                  description="edge angle of both skis, on their left edges", reference="Mössner, Sec. 4.3.1: 18 deg")
+
+
 class Sledge(SnowContactSystem):
     """Rigid frame of total mass ``mass`` [kg] (skis included) on two copies of ``ski``.
 
@@ -57,7 +64,7 @@ class Sledge(SnowContactSystem):
     inertia of a uniform box ``frame_size`` (length, width, height) [m].
     """
 
-    def __init__(self, ski: Ski, snow: SnowLaw, *, mass: float = 75.0, edge_angle: float = math.radians(18.0),
+    def __init__(self, ski: Ski, snow: SnowLaw, *, mass: float = 75.0, edge_angle: float = EDGE_ANGLE.default,
                  slope: float = math.radians(13.0), heading: float = math.radians(20.0),
                  track_width: float = 0.40, com_height: float = 0.30,
                  frame_size: tuple[float, float, float] = (1.0, 0.5, 0.3), elements: int = 24, gauss: int = 4,
@@ -69,8 +76,9 @@ class Sledge(SnowContactSystem):
         check_radians(edge_angle, "sledge edge_angle", lower=-2 * math.pi, upper=2 * math.pi)  # degrees refused
         check_radians(slope, "slope", lower=0.0, upper=math.pi / 2)
         check_radians(heading, "heading", lower=-2 * math.pi, upper=2 * math.pi)
-        if not 0 < edge_angle < math.pi / 2:
-            raise ValueError(f"sledge edge angle must lie in (0, 90) deg, got {math.degrees(edge_angle):.4g} deg")
+        if EDGE_ANGLE.check(float(edge_angle)):
+            raise ValueError(f"sledge edge angle must lie in ({math.degrees(EDGE_ANGLE.lower):g}, "
+                             f"{math.degrees(EDGE_ANGLE.upper):g}) deg, got {math.degrees(edge_angle):.4g} deg")
         self.edge_angle, self.heading0 = float(edge_angle), float(heading)
         self.track_width, self.com_height, self.frame_size = float(track_width), float(com_height), tuple(frame_size)
         R = _rot_z(heading)

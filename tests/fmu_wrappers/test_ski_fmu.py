@@ -88,7 +88,7 @@ def test_bad_input_gives_an_error_status_and_a_message(fmus, fmus3, version):
     for params, message in ((dict(preset="Z"), "unknown ski preset 'Z'"),
                             (dict(snow_law="powder"), "unknown snow_law 'powder'"),
                             (dict(elements=2), "parameter elements must lie in [4, 200]"),
-                            (dict(snow_k=-1.0), "k must be a positive finite number"),
+                            (dict(snow_k=-1.0), "parameter snow_k: k must be a positive number"),
                             (dict(ski_file="/nonexistent/ski.csv"), "no such file")):
         d = Driver(paths["ski"])
         try:
