@@ -9,7 +9,7 @@ from .registry import register_snow_law
 #: The snow hardness k of Eq. 5.6, declared once: the default is the thesis's "rather soft snow"
 #: of Sec. 5.2 (Tab. 5.2-5.4); 5e6 to 1e11 N/m^3 are quoted as reasonable.
 HARDNESS = Knob("k", 6.25e6, "N/m^3", lower=0.0, closed="right",
-                description="snow hardness: pressure per penetration (soft 6.25e6; 5e6 to 1e11 reasonable)",
+                description="snow hardness: pressure per penetration depth (5e6 to 1e11 reasonable)",
                 reference="Mössner, Eq. 5.6, Sec. 5.2")
 #: k of the thesis's soft snow [N/m^3] (Sec. 5.2): the default of every model on snow
 SOFT_SNOW = HARDNESS.default

@@ -3,8 +3,10 @@
 One point is one quasi-static carved turn (Sec. 5.2) of a ski design on a snow
 in a skiing situation.  Design parameters: the ski (preset), its sidecut radius
 (skis A and B of Tab. 5.1 are rebuilt with another waist), EI and GJ scale
-factors, camber and binding position (skis A and B), the snow hardness k and
-its ultimate shear pressure, speed, mass, slope and traverse angle.  A point
+factors, camber and binding position (skis A and B), the snow (``snow_law``, one
+of the registered laws without memory, and a ``snow_<constant>`` parameter per
+constant those laws declare: ``snow_k`` is the hardness k of Eq. 5.6) and its
+ultimate shear pressure, speed, mass, slope and traverse angle.  A point
 whose turn has no carved solution, or does not converge, is returned with
 ``converged = False`` and the reason.
 
@@ -28,7 +30,7 @@ from analysis.turns import NoCarvedTurnError, turn_radius_hard
 
 from ..ski import PRESETS, preset
 from ..ski.presets import RECONSTRUCTION, tab_5_1_ski
-from ..snow import ElasticSnow, ShearLimit
+from ..snow import LAWS, ElasticSnow, ShearLimit, law_class, snow_law
 from ..solvers import ConvergenceError
 from .carved_turn import CarvedTurnSolver, TurnConditions
 
@@ -50,17 +52,26 @@ def _ski(name: str, sidecut_radius: float, camber: float, binding_shift: float, 
 
 
 @lru_cache(maxsize=8)
-def _solver(ski_key: tuple, snow_k: float, shear_limit: float, model: str, elements: int,
+def _solver(ski_key: tuple, snow_key: tuple, shear_limit: float, model: str, elements: int,
             refine: bool = True) -> CarvedTurnSolver:
-    return CarvedTurnSolver(_ski(*ski_key), ElasticSnow(snow_k), model=model, elements=elements,
+    law, constants = snow_key
+    return CarvedTurnSolver(_ski(*ski_key), snow_law(law, **dict(constants)), model=model, elements=elements,
                             shear_limit=ShearLimit(shear_limit), refine=refine, sensitivity=False)
+
+
+def snow_key(point: dict) -> tuple:
+    """(law name, ((constant, value), ...)) of a point: its ``snow_law`` with the ``snow_<constant>``
+    values of that law's constants."""
+    name = point.get("snow_law", ElasticSnow.name)
+    cls = law_class(name)
+    return name, tuple((k.name, float(point.get(f"snow_{k.name}", k.default))) for k in cls.constants)
 
 
 def evaluate(point: dict) -> dict:
     """One carved turn; see the module docstring for the parameters."""
     ski_key = (point["ski"], float(point["sidecut_radius"]), float(point["camber"]),
                float(point["binding_shift"]), float(point["EI_scale"]), float(point["GJ_scale"]))
-    solver = _solver(ski_key, float(point["snow_k"]), float(point["shear_limit"]), point["model"],
+    solver = _solver(ski_key, snow_key(point), float(point["shear_limit"]), point["model"],
                      int(point["elements"]), point.get("refine", "yes") == "yes")
     conditions = TurnConditions.from_degrees(point["mass"], point["speed"], point["slope_deg"],
                                              point["traverse_deg"])
@@ -106,29 +117,50 @@ def _howe_curves(columns: dict) -> list:
     return curves
 
 
+def snow_parameters() -> tuple[StudyParameter, ...]:
+    """``snow_law`` (the registered laws without memory: the quasi-static turn loads the snow once)
+    and ``snow_<constant>`` for each of their declared constants, read from the law registry."""
+    laws = tuple(name for name, cls in LAWS.items() if not cls.has_memory)
+    knobs: dict[str, StudyParameter] = {}
+    for name in laws:
+        for knob in LAWS[name].constants:
+            knobs.setdefault(knob.name, knob.renamed(f"snow_{knob.name}"))
+    return (StudyParameter("snow_law", ElasticSnow.name, kind="choice", choices=laws,
+                           description="snow law (docs/ski.md)"),) + tuple(knobs.values())
+
+
+def parameters() -> tuple[StudyParameter, ...]:
+    """The study's parameters; the snow's are read anew from the law registry on each use."""
+    return BEFORE_SNOW + snow_parameters() + AFTER_SNOW
+
+
+BEFORE_SNOW = (
+    StudyParameter("ski", "A", kind="choice", choices=tuple(sorted(PRESETS)), description="ski preset"),
+    StudyParameter("speed", 9.0, "m/s", 0.0, 40.0),
+    StudyParameter("mass", 80.0, "kg", 1.0, 300.0),
+    StudyParameter("slope_deg", 20.0, "deg", 0.0, 60.0),
+    StudyParameter("traverse_deg", 90.0, "deg", 1.0, 180.0, description="beta (Sec. 5.2)"),
+)
+AFTER_SNOW = (
+    StudyParameter("shear_limit", 200e3, "Pa", 1e3, 2e6, description="ultimate shear pressure (6.5)"),
+    StudyParameter("sidecut_radius", 0.0, "m", 0.0, 100.0, description="0: the preset's own"),
+    StudyParameter("EI_scale", 1.0, "", 0.05, 20.0),
+    StudyParameter("GJ_scale", 1.0, "", 0.05, 20.0),
+    StudyParameter("camber", -1.0, "m", -1.0, 0.02, description="camber height; -1: the preset's own"),
+    StudyParameter("binding_shift", 0.0, "m", -0.2, 0.2, description="binding moved forward (+)"),
+    StudyParameter("model", "exudyn", kind="choice", choices=("exudyn", "seed")),
+    StudyParameter("elements", 32, "", 8, 128, kind="int", description="first mesh (exudyn model)"),
+    StudyParameter("refine", "yes", kind="choice", choices=("yes", "no"),
+                   description="double the mesh until r, Mx, phi change <= 0.5 %"),
+)
+
+
 CARVED_TURN = register_model(StudyModel(
     name="carved_turn",
     evaluate=evaluate,
-    version="2",
-    description="quasi-static carved turn of a flexible ski on elastic snow (Mössner, Sec. 5.2)",
-    parameters=(
-        StudyParameter("ski", "A", kind="choice", choices=tuple(sorted(PRESETS)), description="ski preset"),
-        StudyParameter("speed", 9.0, "m/s", 0.0, 40.0),
-        StudyParameter("mass", 80.0, "kg", 1.0, 300.0),
-        StudyParameter("slope_deg", 20.0, "deg", 0.0, 60.0),
-        StudyParameter("traverse_deg", 90.0, "deg", 1.0, 180.0, description="beta (Sec. 5.2)"),
-        StudyParameter("snow_k", 6.25e6, "N/m^3", 1e5, 1e11, description="snow hardness k (Eq. 5.6)"),
-        StudyParameter("shear_limit", 200e3, "Pa", 1e3, 2e6, description="ultimate shear pressure (6.5)"),
-        StudyParameter("sidecut_radius", 0.0, "m", 0.0, 100.0, description="0: the preset's own"),
-        StudyParameter("EI_scale", 1.0, "", 0.05, 20.0),
-        StudyParameter("GJ_scale", 1.0, "", 0.05, 20.0),
-        StudyParameter("camber", -1.0, "m", -1.0, 0.02, description="camber height; -1: the preset's own"),
-        StudyParameter("binding_shift", 0.0, "m", -0.2, 0.2, description="binding moved forward (+)"),
-        StudyParameter("model", "exudyn", kind="choice", choices=("exudyn", "seed")),
-        StudyParameter("elements", 32, "", 8, 128, kind="int", description="first mesh (exudyn model)"),
-        StudyParameter("refine", "yes", kind="choice", choices=("yes", "no"),
-                       description="double the mesh until r, Mx, phi change <= 0.5 %"),
-    ),
+    version="3",
+    description="quasi-static carved turn of a flexible ski on snow (Mössner, Sec. 5.2)",
+    parameters=parameters,
     outputs=(
         StudyOutput("r", "m", description="turn radius"),
         StudyOutput("phi_deg", "deg", description="edge angle, Eq. 5.11"),

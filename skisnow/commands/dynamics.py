@@ -13,6 +13,7 @@ import sys
 
 from ..output import check_folder
 from . import add_parents_argument, say
+from .snow_options import add_snow_arguments, snow_from_arguments
 
 SUMMARY = "sledge-summary.json"
 DEFAULT_OUT = "skisnow-output/sledge"
@@ -22,11 +23,12 @@ OUTPUTS = ("sledge.png", "sledge.csv", SUMMARY)
 def register(subparsers) -> None:
     p = subparsers.add_parser("sledge", help="release the sledge on two flexible skis on a slope and plot its track")
     p.add_argument("--ski", default="4.1-H", help="ski preset (default 4.1-H, Head Cyber Space of Tab. 4.1)")
-    p.add_argument("--snow", choices=["elastic", "hypoplastic"], default="elastic", help="snow law")
-    p.add_argument("--snow-k", type=float, default=6.25e6, help="snow hardness k [N/m^3] (default 6.25e6, soft)")
+    add_snow_arguments(p)
     p.add_argument("--p-ult", type=float, default=100e3, help="ultimate shear pressure of the snow [Pa]")
     p.add_argument("--friction", type=float, default=0.05, help="snow friction coefficient")
-    p.add_argument("--edge-deg", type=float, default=18.0, help="edge angle of both skis [deg] (the thesis: 18)")
+    p.add_argument("--edge-deg", type=float, default=None,
+                   help="edge angle of both skis [deg], above 0 and below 90 (default: the thesis's sledge, "
+                        "Mössner Sec. 4.3.1)")
     p.add_argument("--slope-deg", type=float, default=13.0, help="slope inclination [deg]")
     p.add_argument("--heading-deg", type=float, default=20.0, help="track angle at the release [deg] (0: traverse)")
     p.add_argument("--speed", type=float, default=3.0, help="speed at the release [m/s]")
@@ -50,14 +52,17 @@ def run(args) -> int:
 
     from exudyn_models.dynamics import SettlingError, SimulationError, Sledge, simulate
     from exudyn_models.dynamics.plots import plot_sledge, sledge_table, summary
+    from exudyn_models.dynamics.sledge import EDGE_ANGLE
     from exudyn_models.foundation import CoulombFriction, SideGuidance
     from exudyn_models.ski import preset
-    from exudyn_models.snow import snow_law
 
-    for name in ("snow_k", "p_ult", "mass", "time", "step"):
+    for name in ("p_ult", "mass", "time", "step"):
         _positive(name.replace("_", "-"), getattr(args, name))
-    if not 0 < args.edge_deg < 90:
-        raise ValueError(f"--edge-deg must lie in (0, 90), got {args.edge_deg}")
+    edge = EDGE_ANGLE.default if args.edge_deg is None else math.radians(args.edge_deg)
+    if EDGE_ANGLE.check(edge):
+        raise ValueError(f"--edge-deg must lie in ({math.degrees(EDGE_ANGLE.lower):g}, "
+                         f"{math.degrees(EDGE_ANGLE.upper):g}), got {args.edge_deg:g} ({EDGE_ANGLE.reference})")
+    snow = snow_from_arguments(args)
     if not 0 <= args.slope_deg < 60:
         raise ValueError(f"--slope-deg must lie in [0, 60), got {args.slope_deg}")
     if args.speed < 0 or args.friction < 0:
@@ -67,8 +72,7 @@ def run(args) -> int:
     if clash and not (out / SUMMARY).is_file() and not args.overwrite:
         raise FileExistsError(f"{out} already holds {', '.join(clash)} not written by 'skisnow sledge'; "
                               f"choose another --out or pass --overwrite")
-    snow = snow_law(args.snow, k=args.snow_k)
-    sledge = Sledge(preset(args.ski), snow, mass=args.mass, edge_angle=math.radians(args.edge_deg),
+    sledge = Sledge(preset(args.ski), snow, mass=args.mass, edge_angle=edge,
                     slope=math.radians(args.slope_deg), heading=math.radians(args.heading_deg),
                     elements=args.elements, friction=CoulombFriction(args.friction) if args.friction else None,
                     guidance=SideGuidance(args.p_ult))

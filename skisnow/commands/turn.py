@@ -10,8 +10,7 @@ from pathlib import Path
 
 from ..output import check_claim, check_file, check_folder, claim_outputs, output_folder
 from . import add_parents_argument, say
-
-SEED_K = 6.25e6  # N/m^3, Mössner's "rather soft snow" (Sec. 5.2)
+from .snow_options import add_snow_arguments, snow_from_arguments
 
 
 def register(subparsers) -> None:
@@ -27,9 +26,10 @@ def register(subparsers) -> None:
                         "0 means schussing (default 90)")
     p.add_argument("--slope", type=float, default=20.0, help="slope inclination alpha [deg] (default 20)")
     p.add_argument("--mass", type=float, default=80.0, help="skier mass with equipment [kg] (default 80)")
-    p.add_argument("--snow-k", type=float, default=SEED_K, help=f"snow hardness k [N/m^3] (default {SEED_K:g})")
+    add_snow_arguments(p, memoryless=True, law_help="snow law (the quasi-static turn loads the snow once: "
+                                                    "laws without memory)")
     p.add_argument("--snow-law", help="a snow-law JSON file (e.g. from 'skisnow material snowtest --law-json'); "
-                                      "replaces --snow-k")
+                                      "replaces --snow and --snow-<constant>")
     p.add_argument("--shear-limit", type=float, default=None,
                    help="ultimate shear pressure of the snow [Pa] (abstract 6.5: 50e3 to 400e3)")
     p.add_argument("--model", choices=("exudyn", "seed"), default="exudyn",
@@ -87,9 +87,8 @@ def _check_arguments(args) -> None:
            f" (in km/h? {args.speed:g} km/h = {args.speed / 3.6:.3g} m/s)" if args.speed / 3.6 <= 70 else "")
     _range("--mass", args.mass, 5.0, 500.0, "kg", " (in grams? give kilograms)" if args.mass > 500 else "")
     _range("--slope", args.slope, 0.0, 80.0, "deg")
-    if not (math.isfinite(args.snow_k) and args.snow_k > 0):
-        raise ValueError(f"--snow-k: the snow hardness k must be a positive number of N/m^3 (the "
-                         f"thesis's rather soft snow, Sec. 5.2: {SEED_K:g}), got {args.snow_k:g}")
+    if not args.snow_law:
+        snow_from_arguments(args)             # the constants' declared ranges, before the solve
     if args.shear_limit is not None and not (math.isfinite(args.shear_limit) and args.shear_limit > 0):
         raise ValueError(f"--shear-limit must be > 0 Pa (the shear tests of the thesis (Mössner): 50e3 to 400e3 Pa), "
                          f"got {args.shear_limit:g}")
@@ -112,13 +111,13 @@ def _conditions(args):
 
 def run_turn(args) -> int:
     from analysis.turns import NoCarvedTurnError, turn_radius_hard, turn_radius_soft
-    from exudyn_models.snow import ElasticSnow, ShearLimit, snow_law_from_file
+    from exudyn_models.snow import ShearLimit, snow_law_from_file
     from exudyn_models.solvers import ConvergenceError
     from exudyn_models.turn import CarvedTurnSolver
 
     _check_arguments(args)
     ski = _ski(args.ski)
-    snow = snow_law_from_file(args.snow_law) if args.snow_law else ElasticSnow(args.snow_k)
+    snow = snow_law_from_file(args.snow_law) if args.snow_law else snow_from_arguments(args)
     shear = ShearLimit(args.shear_limit) if args.shear_limit is not None else None
     conditions = _conditions(args)
     started = time.perf_counter()
@@ -136,7 +135,7 @@ def run_turn(args) -> int:
     out = turn.to_dict()
     out.update(ski=ski.name, model=args.model, snow=snow.describe(), seconds=time.perf_counter() - started)
     if not args.snow_law:
-        out["snow_k"] = args.snow_k
+        out.update({f"snow_{name}": value for name, value in snow.parameters().items()})
     if conditions.traverse is not None:
         R, D = ski.sidecut_radius, ski.sidecut_depth
         out["r_hard"] = float(turn_radius_hard(R, turn.edge_angle))
