@@ -81,7 +81,7 @@ class Knob:
     def validate(self, value: Any, owner: str = "") -> Any:
         """``value`` as this knob's kind (float, int or the choice), or a one-line ``ValueError``
         naming ``owner`` and the knob, its valid range and its reference."""
-        if self.kind != "choice":
+        if self.kind != "choice" and not isinstance(value, bool):
             try:
                 number = float(value) if self.kind == "float" else value
             except (TypeError, ValueError):
@@ -112,8 +112,8 @@ class Knob:
     def valid_range(self) -> str:
         lo = "-inf" if self.lower is None else f"{self.lower:g}"
         hi = "inf" if self.upper is None else f"{self.upper:g}"
-        left = "(" if self.closed in ("right", "neither") else "["
-        right = ")" if self.closed in ("left", "neither") else "]"
+        left = "(" if self.closed in ("right", "neither") or self.lower is None else "["
+        right = ")" if self.closed in ("left", "neither") or self.upper is None else "]"
         return f"{left}{lo}, {hi}{right}" + (f" {self.unit}" if self.unit else "")
 
     @property
@@ -125,16 +125,9 @@ class Knob:
         """The same knob under another name (e.g. ``snow_k`` for a law's ``k``), other fields as given."""
         return dataclasses.replace(self, name=name, **changes)
 
-    def table_row(self) -> str:
-        """``| name | unit | default | range | meaning | reference |`` for a Markdown table."""
+    def table_cells(self) -> list[str]:
+        """name, unit, default, valid values, meaning, reference: a row of a documentation table."""
         default = f"{self.default:g}" if isinstance(self.default, (int, float)) else f"{self.default}"
         valid = ", ".join(map(str, self.choices)) if self.kind == "choice" else self.valid_range()
-        return f"| `{self.name}` | {self.unit or '-'} | {default} | {valid} | {self.description} | {self.reference} |"
+        return [f"`{self.name}`", self.unit or "-", default, valid, self.description, self.reference]
 
-
-TABLE_HEADER = "| knob | unit | default | valid | meaning | reference |\n|---|---|---|---|---|---|"
-
-
-def knob_table(knobs) -> str:
-    """A Markdown table of ``knobs`` (docs are checked against it)."""
-    return "\n".join([TABLE_HEADER] + [k.table_row() for k in knobs])

@@ -84,6 +84,16 @@ def laws_with(constant: str) -> tuple[str, ...]:
     return tuple(n for n, cls in LAWS.items() if any(k.name == constant for k in cls.constants))
 
 
+def constants_table() -> str:
+    """The Markdown table of every registered law's constants (docs/ski.md holds it; a test
+    checks the two agree)."""
+    rows = ["| law | constant | unit | default | valid | meaning | reference |", "|---|---|---|---|---|---|---|"]
+    for name, cls in LAWS.items():
+        for knob in cls.constants:
+            rows.append("| " + " | ".join([f"`{name}`"] + knob.table_cells()) + " |")
+    return "\n".join(rows)
+
+
 def snow_law(name: str, **constants) -> SnowLaw:
     """A snow law by name (``law_names()``: 'elastic', 'hypoplastic', 'nonlinear', ...) with its
     SI constants; the others at their declared defaults."""
