@@ -19,6 +19,21 @@ from .registry import (LAWS, all_constants, law_class, law_names, laws_with, reg
 _LATER = {"ScaledSnow": ".scaled", "SnowGroove": ".groove", "ShearLimit": ".shear"}
 
 
+def _import_law_modules() -> None:
+    """Every other module of this package is a law module: importing it registers its law, so that a
+    new law is one file (docs/contributing.md, "Add a snow law")."""
+    import importlib
+    import pkgutil
+
+    helpers = {"base", "registry"} | {module.lstrip(".") for module in _LATER.values()}
+    for module in pkgutil.iter_modules(__path__):
+        if module.name not in helpers:
+            importlib.import_module(f"{__name__}.{module.name}")
+
+
+_import_law_modules()
+
+
 def __getattr__(name: str):
     if name in _LATER:
         import importlib
