@@ -108,8 +108,8 @@ class SeedBVP:
     def __init__(self, ski: Ski, snow: SnowLaw, *, boot_half_length: float = BOOT_HALF_LENGTH,
                  dead_load: bool = True, g: float = G, nodes: int = 200, tol: float = 1e-4):
         if not snow.linear:
-            raise TypeError(f"SeedBVP implements Mössner's closed forms for snow linear on first loading, "
-                            f"p = k e (Eq. 5.6), only; got {snow.describe()}")
+            raise ValueError(f"the thesis's linear theory (SeedBVP, --model seed) takes snow linear on first "
+                             f"loading, p = k e (Eq. 5.6), only; got {snow.describe()}")
         self.ski, self.snow, self.k, self.two_sided = ski, snow, snow.stiffness(), snow.two_sided
         self.a, self.dead_load, self.g = boot_half_length, dead_load, g
         self.nodes, self.tol = nodes, tol

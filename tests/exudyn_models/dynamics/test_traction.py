@@ -102,3 +102,16 @@ def test_bad_laws_are_refused():
         CoulombFriction(-0.1)
     with pytest.raises(ValueError, match="unknown drive 'wheels'"):
         driven(drive="wheels")
+
+
+def test_the_wall_takes_the_laws_own_stiffness_unless_given():
+    from exudyn_models.snow import ElasticSnow, HypoplasticSnow, NonlinearSnow, ScaledSnow, SnowLaw
+
+    wall = SideGuidance(p_ult=100e3)
+    assert wall.wall_stiffness(ElasticSnow(3e7)) == 3e7
+    assert wall.wall_stiffness(HypoplasticSnow(2e7)) == 2e7                     # its virgin loading
+    assert wall.wall_stiffness(NonlinearSnow(1e4, 5e7)) == 5e7                  # b of p = a + b e
+    assert wall.wall_stiffness(ScaledSnow(ElasticSnow(1e7), 3.0)) == 3e7
+    assert SideGuidance(p_ult=100e3, stiffness=4e6).wall_stiffness(ElasticSnow(3e7)) == 4e6
+    with pytest.raises(ValueError, match="give the wall's stiffness"):
+        wall.wall_stiffness(SnowLaw())

@@ -87,3 +87,15 @@ def test_at_large_edge_angles_the_seed_kinematics_part_from_the_exact_ones(both)
     stiff = ski_A().scaled(GJ=1000.0)
     d_stiff = compare((SkiSystem(stiff, ElasticSnow(K), elements=32), SeedBVP(stiff, ElasticSnow(K))), 1692.0, 64.16)
     assert abs(d_stiff["radius"]) < abs(d["radius"]) / 3
+
+
+def test_the_linear_theory_takes_any_law_linear_on_first_loading():
+    from exudyn_models.beam import BOOT_HALF_LENGTH
+    from exudyn_models.snow import HypoplasticSnow, NonlinearSnow, ScaledSnow
+
+    ski = ski_A()
+    assert SeedBVP(ski, HypoplasticSnow(K)).k == K                # first loading is p = k e (Eq. 5.6)
+    assert SeedBVP(ski, ScaledSnow(ElasticSnow(K), 2.0)).k == 2 * K
+    assert SeedBVP(ski, ElasticSnow(K)).a == BOOT_HALF_LENGTH       # the boot of Sec. 5.2
+    with pytest.raises(ValueError, match="linear on first loading"):
+        SeedBVP(ski, NonlinearSnow(2e4, K))
