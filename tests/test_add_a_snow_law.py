@@ -113,3 +113,4 @@ def test_after_the_test_the_law_is_gone():
 
     assert "power_test" not in law_names()
     assert math.isfinite(ElasticSnow().stiffness())
+

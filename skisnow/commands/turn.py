@@ -89,6 +89,11 @@ def _check_arguments(args) -> None:
     _range("--slope", args.slope, 0.0, 80.0, "deg")
     if not args.snow_law:
         snow_from_arguments(args)             # the constants' declared ranges, before the solve
+    else:
+        given = [f"--snow-{c.replace('_', '-')}" for c in args.snow_constant_names
+                 if getattr(args, f"snow_{c}") is not None]
+        if given:
+            raise ValueError(f"--snow-law {args.snow_law} replaces {', '.join(given)}: give one or the other")
     if args.shear_limit is not None and not (math.isfinite(args.shear_limit) and args.shear_limit > 0):
         raise ValueError(f"--shear-limit must be > 0 Pa (the shear tests of the thesis (Mössner): 50e3 to 400e3 Pa), "
                          f"got {args.shear_limit:g}")

@@ -53,6 +53,8 @@ def test_schuss_and_the_ski_csv(capsys, tmp_path):
 
 @pytest.mark.parametrize("args, words", [
     (["--snow-k", "-5"], "k must be a positive"),
+    (["--snow", "nonlinear", "--snow-k", "1e7"], "--snow-k: the nonlinear law has no constant k"),
+    (["--snow-law", "law.json", "--snow-k", "1e7"], "--snow-law law.json replaces --snow-k"),
     (["--traverse", "-10"], "--traverse must lie in"),
     (["--ski", "Q"], "unknown ski preset 'Q'"),
 ])
