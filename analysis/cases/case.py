@@ -1,100 +1,21 @@
 """A measurement case: a folder with ``case.toml`` and the CSV files it names.
 
-This module is the one place that knows the contract of docs/cases.md: the
-kinds, their known constants, their data tables and columns, and their noise
-keys.  Experiments (friction, track, DLT, ski load) build on :class:`Case`.
+This module reads the contract of docs/cases.md: the top-level keys and, for the
+case's kind, the known constants, data tables and columns and noise keys that the
+kind's domain registered (:mod:`.schema`, :func:`~analysis.cases.schema.register_kind`).
+Experiments (friction, track, DLT, ski load) build on :class:`Case`.
 """
 from __future__ import annotations
 
 import tomllib
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any
 
-from ..constants import G
 from .plausibility import check_case
-from .tables import CaseError, Table, read_table
+from .schema import KINDS, REQUIRED
+from .tables import CaseError, Table
 
-
-@dataclass(frozen=True)
-class TableSpec:
-    """Required and optional columns of one data table and the checks it gets."""
-
-    columns: tuple[str, ...]
-    optional: tuple[str, ...] = ()
-    types: Mapping[str, str] = field(default_factory=dict)
-    min_rows: int = 1
-    increasing: tuple[str, ...] = ()
-    strictly_increasing: tuple[str, ...] = ()
-    group_by: str | None = None
-    positive: tuple[str, ...] = ()
-    nonnegative: tuple[str, ...] = ()
-    required: bool = True
-    nan_ok: tuple[str, ...] = ()
-
-    def read(self, path: Path) -> Table:
-        return read_table(path, self.columns, optional=self.optional, types=self.types,
-                          min_rows=self.min_rows, increasing=self.increasing,
-                          strictly_increasing=self.strictly_increasing, group_by=self.group_by,
-                          positive=self.positive, nonnegative=self.nonnegative, nan_ok=self.nan_ok)
-
-
-REQUIRED = object()  # marker: a known constant without default
-
-
-@dataclass(frozen=True)
-class KindSpec:
-    """What one experiment kind of docs/cases.md holds."""
-
-    known: Mapping[str, Any]          # name -> default value, or REQUIRED
-    data: Mapping[str, TableSpec]
-    noise: tuple[str, ...]
-    positive_known: tuple[str, ...] = ()
-
-
-G_DEFAULT = G  # m/s^2, the thesis's value (Sec. 5.2)
-
-KINDS: dict[str, KindSpec] = {
-    "straight_run": KindSpec(
-        known={"mass": REQUIRED, "air_density": REQUIRED, "g": G_DEFAULT},
-        data={"profile": TableSpec(("x", "z"), min_rows=2, strictly_increasing=("x",)),
-              "times": TableSpec(("x", "t"), min_rows=1, strictly_increasing=("x", "t"))},
-        noise=("sigma_t",),
-        positive_known=("mass", "air_density", "g")),
-    "traverse": KindSpec(
-        known={"mass": REQUIRED, "air_density": REQUIRED, "slope_deg": REQUIRED,
-               "traverse_deg": REQUIRED, "g": G_DEFAULT},
-        data={"positions": TableSpec(("t", "s"), min_rows=2, strictly_increasing=("t",))},
-        noise=("sigma_s",),
-        positive_known=("mass", "air_density", "g")),
-    "turn_track": KindSpec(
-        known={"sidecut_radius": None, "contact_length": None, "sidecut_depth": None,
-               "slope_deg": 0.0},
-        data={"runs": TableSpec(("run", "edge_deg"), optional=("speed",), types={"run": "int"}),
-              "tracks": TableSpec(("run", "x", "y"), types={"run": "int"}, min_rows=3)},
-        noise=("sigma_xy",),
-        positive_known=("sidecut_radius", "contact_length", "sidecut_depth")),
-    "dlt": KindSpec(
-        # frame_rate [1/s] (optional): time axis for smoothing, velocities, accelerations
-        known={"frame_rate": None},
-        # NaN image coordinates (a point not digitized) are reported and skipped by analysis.dlt
-        data={"control": TableSpec(("id", "X", "Y", "Z"), types={"id": "str"}),
-              "images": TableSpec(("frame", "camera", "id", "x", "y"),
-                                  types={"frame": "int", "camera": "str", "id": "str"},
-                                  nan_ok=("x", "y")),
-              "check": TableSpec(("id", "X", "Y", "Z"), types={"id": "str"}, required=False)},
-        noise=("sigma_px",),
-        positive_known=("frame_rate",)),
-    "ski_load": KindSpec(
-        known={"edge_deg": REQUIRED},
-        data={"ski": TableSpec(("x", "half_width", "thickness", "camber", "EI", "GJ", "line_density"),
-                               min_rows=3, strictly_increasing=("x",),
-                               positive=("half_width", "EI", "GJ"),
-                               nonnegative=("thickness", "line_density")),
-              "loads": TableSpec(("load", "Fz", "Mx", "My"), types={"load": "int"}),
-              "penetration": TableSpec(("load", "x", "e"), types={"load": "int"})},
-        noise=("sigma_e",)),
-}
 
 _TOP_KEYS = {"experiment", "title", "known", "data", "noise"}
 
@@ -168,8 +89,9 @@ def load_case(folder: str | Path, *, check_units: bool = True) -> Case:
     kind = doc.get("experiment")
     if kind is None:
         raise CaseError("missing required key 'experiment'", path=toml_path)
-    if kind not in KINDS:
-        raise CaseError(f"unknown experiment '{kind}'; known kinds: {sorted(KINDS)}", path=toml_path)
+    if not isinstance(kind, str) or kind not in KINDS:
+        raise CaseError(f"unknown experiment '{kind}'; known kinds: {sorted(KINDS)}{KINDS.hint(str(kind))}",
+                        path=toml_path)
     spec = KINDS[kind]
 
     known_in = doc.get("known", {})

@@ -5,7 +5,7 @@
 register their experiment kinds and effects (:mod:`.registry`); the engine
 itself knows no physics (docs/diagnosis.md).
 """
-from .effect import Effect
+from .effect import Effect, apply_effects
 from .registry import (effects_for, experiment_factory, experiment_kinds, get_effect, load_plugins,
                        plugin_errors, register_effect, register_experiment, registered_effects,
                        unregister_effect)
@@ -13,6 +13,6 @@ from .experiment import Experiment
 from .engine import diagnose, load_experiment
 from .result import Diagnosis
 
-__all__ = ["Diagnosis", "Effect", "Experiment", "diagnose", "effects_for", "experiment_factory",
+__all__ = ["Diagnosis", "Effect", "Experiment", "apply_effects", "diagnose", "effects_for", "experiment_factory",
            "experiment_kinds", "get_effect", "load_experiment", "load_plugins", "plugin_errors",
            "register_effect", "register_experiment", "registered_effects", "unregister_effect"]

@@ -32,15 +32,24 @@ Parameters may be indexed per series or camera: an estimate ``k1[cam1]`` belongs
 to the effect parameter ``k1`` (one copy per camera, each counted by AIC and by
 the likelihood-ratio test).
 
-How an effect changes a model is up to the domain: each domain defines a
-subclass with the hook its model calls (a friction law, a drag law, a camera
-model, a snow law, a radius factor).
+One hook changes the model, for every kind: :meth:`Effect.apply` ``(values, model) -> model``
+returns the kind's model with the effect's submodel switched on or changed (PyBaMM's
+submodel options), and every experiment builds its model with :func:`apply_effects`,
+the base model first, then each effect in order.  What ``model`` is belongs to the
+kind: the point mass's friction and drag laws (``analysis.pointmass.effects.ForceLaws``),
+the turn track's radius factors (``analysis.track.effects.TrackModel``), the DLT
+calibrator's options (``analysis.dlt.effects.DLTModel``), the ski on snow
+(``exudyn_models.ski_load.experiment.SkiLoadModel``).  ``values`` holds the parameter
+values (name -> value) of the point the model is evaluated at; it is None where the
+model is built once for every value, its submodels taking their parameters when
+evaluated (the point mass's laws, the DLT calibrator).  Each kind's effect class
+(``effect_class`` of its experiment) says what its ``apply`` gets.
 """
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Sequence
+from typing import Any, Mapping, Sequence
 
 from ..fitting import Parameter
 
@@ -85,6 +94,19 @@ class Effect:
     def applies_to(self, experiment: str) -> bool:
         return experiment in self.experiments
 
+    def apply(self, values: Mapping[str, float] | None, model: Any) -> Any:
+        """The kind's ``model`` with this effect in it (the one hook; see the module docstring).
+
+        ``values``: parameter values (name -> value), or None where the kind's model takes its
+        parameters when evaluated.  Return a new model; never change the one given."""
+        raise NotImplementedError(f"effect '{self.id}' does not say how it changes the model: "
+                                  "give its class an apply(values, model)")
+
+    def needs(self, experiment) -> str | None:
+        """Why this effect cannot be applied to ``experiment``'s data (None: it can), e.g. a
+        sidecut depth the case does not give."""
+        return None
+
     @property
     def parameter_names(self) -> list[str]:
         return [p.name for p in self.parameters]
@@ -114,3 +136,10 @@ class Effect:
 
 def effect_ids(effects: Sequence[Effect]) -> list[str]:
     return [e.id for e in effects]
+
+
+def apply_effects(effects: Sequence[Effect], model: Any, values: Mapping[str, float] | None = None) -> Any:
+    """``model`` with every effect applied in order through :meth:`Effect.apply`."""
+    for effect in effects:
+        model = effect.apply(values, model)
+    return model

@@ -1,8 +1,10 @@
 """The Experiment protocol: what a domain gives the diagnosis engine.
 
 An experiment holds one case's measured data, known constants and noise
-level, and knows its base model and how each of its effects changes it.  The
-engine only ever calls the methods below; it knows no physics.
+level, and knows its base model; each effect changes that model through its one hook,
+:meth:`~analysis.diagnosis.effect.Effect.apply`, called by
+:func:`~analysis.diagnosis.effect.apply_effects`.  The engine only ever calls the
+methods below; it knows no physics.
 
 Every domain implements (subclass :class:`Experiment`):
 
@@ -28,7 +30,8 @@ and may implement:
 - ``simulate(values, effects, noise)``: a copy of the experiment whose data are
   the model at ``values`` plus ``noise`` (a residual-space vector): the
   parametric bootstrap needs it;
-- ``applicable(effect)``: why an effect cannot be applied to this case (None if it can);
+- ``applicable(effect)``: why an effect cannot be applied to this case (None if it can;
+  by default the effect's own :meth:`~analysis.diagnosis.effect.Effect.needs`);
 - ``effect_starts(effect, values, effects)``: start values of an effect's parameters
   that depend on the data or on the current model (``effects``, fitted ``values``):
   a critical speed inside the speeds a run covers, picked from a coarse profile;
@@ -134,7 +137,7 @@ class Experiment:
         if not isinstance(effect, self.effect_class):
             return (f"effect '{effect.id}' names {self.kind} but is a {type(effect).__name__}, not a "
                     f"{self.effect_class.__name__}: it has no hook the {self.kind} model can call")
-        return None
+        return effect.needs(self)
 
     def effect_starts(self, effect: Effect, values: Mapping[str, float] | None = None,
                       effects: Sequence[Effect] = ()) -> list[dict[str, float]]:

@@ -3,7 +3,9 @@ control_point_error, camera_sync).
 
 The base model calibrates the 11 DLT parameters of every frame and camera on its own
 (Eq. 1.1, 1.3, total least squares with scaling).  Each effect switches a submodel of
-the :class:`~analysis.dlt.calibrator.Calibrator` on (:meth:`DLTEffect.configure`):
+the :class:`~analysis.dlt.calibrator.Calibrator` on through the one hook of every effect,
+``apply(values, model) -> model`` on a :class:`DLTModel` (the Calibrator's options;
+``values`` is None: the Calibrator solves the parameters):
 
 - ``lens_distortion``: radial distortion k1 (optionally k2) per camera, shared by its
   frames (Mössner, Sec. 1.2; the refinement of :mod:`.refine`); off at k = 0; signature:
@@ -25,7 +27,8 @@ the :class:`~analysis.dlt.calibrator.Calibrator` on (:meth:`DLTEffect.configure`
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
+from typing import Any, Mapping
 
 from ..diagnosis import Effect
 from ..fitting import Parameter
@@ -35,27 +38,35 @@ EXPERIMENTS = ("dlt",)
 
 
 @dataclass(frozen=True)
+class DLTModel:
+    """The DLT model an effect changes: the keyword arguments of the
+    :class:`~analysis.dlt.calibrator.Calibrator` (``options``) and the distortion terms the
+    recording's experiment allows (``"k1"`` or ``"k1k2"``)."""
+
+    options: Mapping[str, Any] = field(default_factory=dict)
+    distortion_terms: str = "k1"
+
+    def with_options(self, **changes) -> "DLTModel":
+        """This model with Calibrator options changed."""
+        return replace(self, options={**self.options, **changes})
+
+
+@dataclass(frozen=True)
 class DLTEffect(Effect):
-    """An effect of the DLT model: it sets options of the :class:`~analysis.dlt.calibrator.Calibrator`."""
-
-    def configure(self, options: dict, experiment) -> None:
-        """Change the Calibrator keyword arguments ``options`` in place."""
-        raise NotImplementedError(f"effect '{self.id}' has no configure()")
-
-    def needs(self, experiment) -> str | None:
-        return None
+    """An effect of the DLT model: ``apply(values, model)`` returns the :class:`DLTModel` with the
+    Calibrator's options it needs (``values`` is None)."""
 
 
 @dataclass(frozen=True)
 class LensDistortion(DLTEffect):
-    def configure(self, options, experiment):
-        options["distortion"] = experiment.distortion_terms
+    def apply(self, values, model):
+        return model.with_options(distortion=model.distortion_terms)
 
 
 @dataclass(frozen=True)
 class CameraMotion(DLTEffect):
-    def configure(self, options, experiment):
-        options["smoothing"] = ParameterSmoothing()
+    def apply(self, values, model):
+        return model.with_options(smoothing=ParameterSmoothing())
 
     def needs(self, experiment):
         few = [c for c, n in experiment.frames_per_camera().items() if n < ParameterSmoothing.min_frames]
@@ -67,10 +78,11 @@ class CameraMotion(DLTEffect):
 
 @dataclass(frozen=True)
 class ControlPointError(DLTEffect):
-    """The point to estimate is chosen by the experiment's fit (``configure`` gets it in ``options``)."""
+    """The point to estimate is chosen by the experiment's fit, which leaves it out of the
+    calibration (``apply`` leaves the Calibrator's options alone)."""
 
-    def configure(self, options, experiment):
-        pass
+    def apply(self, values, model):
+        return model
 
     def needs(self, experiment):
         if not experiment.candidate_points():
@@ -82,10 +94,10 @@ class ControlPointError(DLTEffect):
 @dataclass(frozen=True)
 class CameraSync(DLTEffect):
     """The calibrations are those of the current model; the experiment's fit solves the offsets
-    (``configure`` leaves the Calibrator alone)."""
+    (``apply`` leaves the Calibrator's options alone)."""
 
-    def configure(self, options, experiment):
-        pass
+    def apply(self, values, model):
+        return model
 
     def needs(self, experiment):
         return experiment.sync_needs()

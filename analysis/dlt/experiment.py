@@ -43,12 +43,12 @@ from scipy import stats
 from scipy.optimize import least_squares, minimize_scalar
 
 from ..cases import Case
-from ..diagnosis import register_effect, register_experiment
+from ..diagnosis import apply_effects, register_effect, register_experiment
 from ..diagnosis.experiment import Experiment
 from ..fitting import Estimate, FitError, FitResult
 from .calibrator import Calibrator
 from .case_io import read_dlt_case
-from .effects import EFFECTS, CameraSync, ControlPointError, DLTEffect
+from .effects import EFFECTS, CameraSync, ControlPointError, DLTEffect, DLTModel
 from .distortion import pinhole
 from .landmarks import Whitening, point_views, reproject, sync_shifts, trajectory_motion
 from .observations import CHECK, CONTROL, LANDMARK, Observations
@@ -144,9 +144,8 @@ class DLTExperiment(Experiment):
 
     # -- the model ---------------------------------------------------------------------
     def _calibrate(self, effects, exclude, skip=None, lam=None):
-        options = dict(sigma_px=self.sigma, frame_rate=self.frame_rate, refine=True)
-        for effect in effects:
-            effect.configure(options, self)
+        base = DLTModel(dict(sigma_px=self.sigma, frame_rate=self.frame_rate, refine=True), self.distortion_terms)
+        options = dict(apply_effects(effects, base).options)
         options["exclude"] = tuple(exclude)
         if lam is not None and options.get("smoothing") is not None:
             options["smoothing"] = replace(options["smoothing"], lam=float(lam))
@@ -263,12 +262,6 @@ class DLTExperiment(Experiment):
     def frames_per_camera(self) -> dict[str, int]:
         base = self._base
         return {c: int(np.sum(base.usable & (base.camera_codes == j))) for j, c in enumerate(self.obs.cameras)}
-
-    def applicable(self, effect) -> str | None:
-        reason = super().applicable(effect)
-        if reason is None and isinstance(effect, DLTEffect):
-            reason = effect.needs(self)
-        return reason
 
     # -- the protocol ---------------------------------------------------------------------
     @property

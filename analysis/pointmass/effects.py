@@ -1,7 +1,10 @@
 """The effect library of straight runs and traverses (docs/cases.md, stable ids).
 
-Each effect names the submodel slot it changes and the law it puts there; the
-model with and without it share all code (:func:`resolve_submodels`).
+The point-mass model is its two force submodels, :class:`ForceLaws` (friction and
+drag); every effect changes them through the one hook of
+:class:`~analysis.diagnosis.effect.Effect`, ``apply(values, laws) -> laws``, in the
+order given (:func:`resolve_submodels`).  ``values`` is None: the laws take their
+parameters when the model is evaluated.  The model with and without an effect share all code.
 
 - ``velocity_friction``: mu -> mu + mu1 v (Eq. 2.3); off at mu1 = 0; signature: speed.
 - ``reynolds_drag``: the drag area falls by a fitted fraction f around a fitted
@@ -10,33 +13,66 @@ model with and without it share all code (:func:`resolve_submodels`).
 - ``load_friction``: friction force mu N (N/N0)^(n-1), n fitted; off at n = 1;
   signature: normal force.
 
-A user's effect is a :class:`PointMassEffect` whose :meth:`~PointMassEffect.laws`
-returns the friction and drag laws with the effect in them (a new drag model in
-a few lines: wrap the drag law it is given).
+A user's effect is a :class:`PointMassEffect` whose ``apply`` returns the laws with the
+effect in them (a new drag model in a few lines: wrap the drag law it is given,
+``replace(laws, drag=MyDrag(laws.drag))``).
 """
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Sequence
 
-from ..diagnosis import Effect
-from .forces import (CrisisDrag, DragLaw, FrictionLaw, LoadFriction, VelocityFriction, make_drag,
-                     make_friction)
+from ..diagnosis import Effect, apply_effects
+from .forces import (ConstantFriction, CrisisDrag, DragLaw, FrictionLaw, LoadFriction, VelocityFriction,
+                     make_drag, make_friction)
 
 EXPERIMENTS = ("straight_run", "traverse")
 
 
 @dataclass(frozen=True)
+class ForceLaws:
+    """The submodels of the point mass an effect changes: the friction law and the drag law."""
+
+    friction: FrictionLaw
+    drag: DragLaw
+
+
+@dataclass(frozen=True)
 class PointMassEffect(Effect):
-    """An effect of the point-mass model: which submodel ``slot`` it changes to which ``law``."""
+    """An effect of the point-mass model: ``apply(values, laws)`` returns the :class:`ForceLaws`
+    with the effect in them (``values`` is None)."""
 
-    slot: str = ""
-    law: str = ""
 
-    def laws(self, friction: FrictionLaw, drag: DragLaw) -> tuple[FrictionLaw, DragLaw]:
-        """The friction and drag laws with this effect added (the hook of a user's effect;
-        the built-in effects are resolved by id in :func:`resolve_submodels`)."""
-        raise NotImplementedError(f"effect '{self.id}' has no laws()")
+@dataclass(frozen=True)
+class VelocityFrictionEffect(PointMassEffect):
+    """The friction coefficient mu becomes mu + mu1 v (Eq. 2.3), under a load law if there is one."""
+
+    def apply(self, values, laws):
+        law = laws.friction
+        coefficient = law.base if isinstance(law, LoadFriction) else law
+        if isinstance(coefficient, VelocityFriction):
+            return laws
+        if type(coefficient) is not ConstantFriction or coefficient.parameters != ConstantFriction().parameters:
+            raise ValueError("velocity_friction replaces the friction coefficient; "
+                             "give friction by name to combine it with effects")
+        velocity = VelocityFriction()
+        return replace(laws, friction=LoadFriction(velocity) if isinstance(law, LoadFriction) else velocity)
+
+
+@dataclass(frozen=True)
+class LoadFrictionEffect(PointMassEffect):
+    """The friction law under a load exponent, mu N (N/N0)^(n-1) (:class:`LoadFriction`)."""
+
+    def apply(self, values, laws):
+        return laws if isinstance(laws.friction, LoadFriction) else replace(laws, friction=LoadFriction(laws.friction))
+
+
+@dataclass(frozen=True)
+class CrisisDragEffect(PointMassEffect):
+    """The drag law with a drag crisis (:class:`CrisisDrag`)."""
+
+    def apply(self, values, laws):
+        return laws if isinstance(laws.drag, CrisisDrag) else replace(laws, drag=CrisisDrag(laws.drag))
 
 
 def _extra(law_parameters, base_parameters):
@@ -44,16 +80,16 @@ def _extra(law_parameters, base_parameters):
     return tuple(p for p in law_parameters if p.name not in names)
 
 
-VELOCITY_FRICTION = PointMassEffect(
-    id="velocity_friction", experiments=EXPERIMENTS, slot="friction", law="velocity",
+VELOCITY_FRICTION = VelocityFrictionEffect(
+    id="velocity_friction", experiments=EXPERIMENTS,
     parameters=_extra(VelocityFriction().parameters, make_friction("constant").parameters),
     null_values=(0.0,), starts=((-1e-3,), (1e-3,)), signature="speed",
     explanation="Snow friction that grows (or falls) linearly with speed, F = (mu + mu1 v) N "
                 "(Mössner, Eq. 2.3): melt-water lubrication changes with speed.  Off at mu1 = 0.",
     distinguish="a run over another speed range at a similar load (a traverse, where the normal force "
                 "is constant), or runs at several speeds on the same slope")
-REYNOLDS_DRAG = PointMassEffect(
-    id="reynolds_drag", experiments=EXPERIMENTS, slot="drag", law="crisis",
+REYNOLDS_DRAG = CrisisDragEffect(
+    id="reynolds_drag", experiments=EXPERIMENTS,
     parameters=_extra(CrisisDrag().parameters, make_drag("constant").parameters),
     null_values=(0.0, 10.0), starts=((0.3, 6.0), (0.3, 14.0)), undefined_at_null=("v_crit",),
     signature="speed",
@@ -63,8 +99,8 @@ REYNOLDS_DRAG = PointMassEffect(
                 "where v_crit means nothing: its p-value comes from a parametric bootstrap.",
     distinguish="a run that stays long below and long above the critical speed, or a wind-tunnel "
                 "measurement of the drag area against speed")
-LOAD_FRICTION = PointMassEffect(
-    id="load_friction", experiments=EXPERIMENTS, slot="friction", law="load",
+LOAD_FRICTION = LoadFrictionEffect(
+    id="load_friction", experiments=EXPERIMENTS,
     parameters=_extra(LoadFriction().parameters, make_friction("constant").parameters),
     null_values=(1.0,), starts=((0.6,), (1.6,)), signature="normal_force",
     explanation="Friction not proportional to the load, F = mu N (N/N0)^(n-1) with N0 = m g instead of "
@@ -82,34 +118,15 @@ def effect_id(effect) -> str:
 
 
 def resolve_submodels(friction, drag, effects: Sequence) -> tuple[FrictionLaw, DragLaw]:
-    """The friction and drag laws for the options plus the effects (ids or :class:`PointMassEffect`
-    objects; built-in effects by id, a user's through its :meth:`~PointMassEffect.laws`, in order)."""
+    """The friction and drag laws for the options (names or laws, :func:`make_friction`,
+    :func:`make_drag`) plus the effects (ids of :data:`EFFECTS` or :class:`PointMassEffect`
+    objects), each applied through its ``apply`` in order."""
     ids = [effect_id(e) for e in effects]
-    own = [e for e in effects if isinstance(e, PointMassEffect) and e.id not in EFFECTS]
-    unknown = [i for i in ids if i not in EFFECTS and i not in {e.id for e in own}]
+    unknown = [i for i, e in zip(ids, effects) if not isinstance(e, PointMassEffect) and i not in EFFECTS]
     if unknown:
         raise ValueError(f"unknown effect(s) {unknown} for a point-mass model; known: {sorted(EFFECTS)}")
     if len(set(ids)) != len(ids):
         raise ValueError(f"effect listed twice: {ids}")
-    effects = [i for i in ids if i in EFFECTS]
-    friction_names = [e for e in effects if EFFECTS[e].slot == "friction"]
-    drag_names = [e for e in effects if EFFECTS[e].slot == "drag"]
-    if isinstance(friction, FrictionLaw):
-        law = friction
-        if "velocity_friction" in friction_names:
-            raise ValueError("velocity_friction replaces the friction coefficient; "
-                             "give friction by name to combine it with effects")
-    else:
-        names = [friction] if isinstance(friction, str) or friction is None else list(friction)
-        names = [n for n in names if n is not None]
-        if "velocity_friction" in friction_names:
-            names = [n for n in names if n != "constant"] + ["velocity"]
-        law = make_friction(list(dict.fromkeys(names)) or None)
-    if "load_friction" in friction_names and not isinstance(law, LoadFriction):
-        law = LoadFriction(law)
-    drag_law = make_drag(drag)
-    if drag_names and not isinstance(drag_law, CrisisDrag):
-        drag_law = CrisisDrag(drag_law)
-    for effect in own:
-        law, drag_law = effect.laws(law, drag_law)
-    return law, drag_law
+    chosen = [e if isinstance(e, PointMassEffect) else EFFECTS[i] for i, e in zip(ids, effects)]
+    laws = apply_effects(chosen, ForceLaws(make_friction(friction), make_drag(drag)))
+    return laws.friction, laws.drag

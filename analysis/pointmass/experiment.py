@@ -76,7 +76,7 @@ class FrictionExperiment(Experiment):
         key = tuple(e.id for e in effects)
         model = self._models.get(key)
         if model is None:
-            model = self._models[key] = self.pm.model(effects=[EFFECTS.get(e.id, e) for e in effects])
+            model = self._models[key] = self.pm.model(effects=list(effects))
         return model
 
     def speed_span(self) -> tuple[float, float]:

@@ -23,10 +23,10 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from ..cases.case import G_DEFAULT
 from ..fitting import Parameter
 from .effects import effect_id, resolve_submodels
 from .forces import DragLaw, FrictionLaw
+from .schema import G_DEFAULT
 
 
 class PointMassModel:

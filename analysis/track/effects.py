@@ -1,13 +1,16 @@
 """The effect library of turn tracks (docs/cases.md: penetration, effective_radius, sideslip).
 
 The base model of a carved turn at edge angle phi is Howe's radius on a rigid
-plane, r = R cos(phi) (Eq. 4.10 = 5.3), constant along the track.  Every
-effect multiplies it by a factor that may depend on the run (edge angle,
-speed) and on the arc length s along the track from the first surveyed point:
+plane, r = R cos(phi) (Eq. 4.10 = 5.3), constant along the track.  The model an
+effect changes is a :class:`TrackModel`, the factors on that radius; every effect
+multiplies it by a factor that may depend on the run (edge angle, speed) and on
+the arc length s along the track from the first surveyed point:
 
     r(s) = R cos(phi) * prod_effects factor(values, run, s).
 
-A user's effect is a :class:`TrackEffect` with its own ``radius_factor``::
+The one hook is :meth:`~analysis.diagnosis.effect.Effect.apply`; a
+:class:`TrackEffect`'s ``apply(values, model)`` puts its ``radius_factor`` into the
+model, so a user's effect only says the factor::
 
     class SpeedRadius(TrackEffect):
         def radius_factor(self, values, run, s):
@@ -16,6 +19,7 @@ A user's effect is a :class:`TrackEffect` with its own ``radius_factor``::
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Callable, Mapping
 
 import numpy as np
 
@@ -44,16 +48,35 @@ class RunInfo:
 
 
 @dataclass(frozen=True)
+class TrackModel:
+    """The turn-track model an effect changes: the factors on Howe's radius, each a function of
+    one run and the arc lengths ``s`` [m] along it, r(s) = R cos(phi) * prod factor(run, s)."""
+
+    factors: tuple[Callable[[RunInfo, np.ndarray], np.ndarray], ...] = ()
+
+    def times(self, factor: Callable[[RunInfo, np.ndarray], np.ndarray]) -> "TrackModel":
+        """This model with one more factor on the radius."""
+        return TrackModel(self.factors + (factor,))
+
+    def radius(self, run: RunInfo, s: np.ndarray) -> np.ndarray:
+        """r(s) [m] of one run at arc lengths ``s`` [m]."""
+        r = np.full_like(s, run.howe_radius)
+        for factor in self.factors:
+            r = r * np.asarray(factor(run, s), dtype=float)
+        return r
+
+
+@dataclass(frozen=True)
 class TrackEffect(Effect):
     """An effect of the turn-track model: a factor on the turn radius."""
+
+    def apply(self, values: Mapping[str, float], model: TrackModel) -> TrackModel:
+        """The model with :meth:`radius_factor` at ``values`` on its radius."""
+        return model.times(lambda run, s: self.radius_factor(values, run, s))
 
     def radius_factor(self, values, run: RunInfo, s: np.ndarray) -> np.ndarray:
         """Factor on r(s) [-] for one run at arc lengths ``s`` [m] (values: name -> value)."""
         raise NotImplementedError(f"effect '{self.id}' has no radius_factor")
-
-    def needs(self, experiment) -> str | None:
-        """Why this effect cannot be applied to ``experiment`` (None: it can)."""
-        return None
 
 
 @dataclass(frozen=True)

@@ -22,11 +22,11 @@ from typing import Mapping, Sequence
 import numpy as np
 
 from ..cases import Case, CaseError
-from ..diagnosis import register_effect, register_experiment
+from ..diagnosis import apply_effects, register_effect, register_experiment
 from ..diagnosis.experiment import Experiment
 from ..fitting import Parameter
 from .circle_fit import CircleFitError, fit_circle_geometric
-from .effects import EFFECTS, RunInfo, TrackEffect
+from .effects import EFFECTS, RunInfo, TrackEffect, TrackModel
 from .turn_curve import pose_derivatives, turn_curve, turning_direction
 
 MIN_POINTS = 5
@@ -146,19 +146,13 @@ class TurnTrackExperiment(Experiment):
             out[f"heading_{r}"] = r
         return out
 
-    def applicable(self, effect) -> str | None:
-        reason = super().applicable(effect)
-        if reason is None and isinstance(effect, TrackEffect):
-            reason = effect.needs(self)
-        return reason
+    def model(self, values, effects) -> TrackModel:
+        """The base model (Howe's radius) with ``effects`` applied at ``values``."""
+        return apply_effects(effects, TrackModel(), values)
 
     def radius(self, values, effects, run: int, s: np.ndarray) -> np.ndarray:
         """r(s) [m] of one run under the base model plus ``effects``."""
-        info = self.info[run]
-        r = np.full_like(s, info.howe_radius)
-        for effect in effects:
-            r = r * np.asarray(effect.radius_factor(values, info, s), dtype=float)
-        return r
+        return self.model(values, effects).radius(self.info[run], s)
 
     def curve(self, values, effects, run: int):
         s = self._grids[run]

@@ -36,7 +36,7 @@ import numpy as np
 
 from analysis.cases import Case, CaseError
 from analysis.constants import G
-from analysis.diagnosis import Effect, register_effect, register_experiment
+from analysis.diagnosis import Effect, apply_effects, register_effect, register_experiment
 from analysis.diagnosis.experiment import Experiment
 from analysis.fitting import Parameter
 
@@ -76,24 +76,19 @@ class SkiLoadModel:
 
 @dataclass(frozen=True)
 class SkiLoadEffect(Effect):
-    """An effect of the ski_load model: it changes the :class:`SkiLoadModel`."""
-
-    def modify(self, values: Mapping[str, float], model: SkiLoadModel) -> SkiLoadModel:
-        raise NotImplementedError(f"effect '{self.id}' has no modify()")
-
-    def needs(self, experiment) -> str | None:
-        return None
+    """An effect of the ski_load model: ``apply(values, model)`` returns the :class:`SkiLoadModel`
+    changed at the parameter ``values`` (name -> value)."""
 
 
 @dataclass(frozen=True)
 class NonlinearSnowEffect(SkiLoadEffect):
-    def modify(self, values, model):
+    def apply(self, values, model):
         return replace(model, threshold=values["a"])
 
 
 @dataclass(frozen=True)
 class HypoplasticSnowEffect(SkiLoadEffect):
-    def modify(self, values, model):
+    def apply(self, values, model):
         return replace(model, unloading_ratio=values["unloading_ratio"])
 
     def needs(self, experiment):
@@ -105,7 +100,7 @@ class HypoplasticSnowEffect(SkiLoadEffect):
 
 @dataclass(frozen=True)
 class StiffnessScaleEffect(SkiLoadEffect):
-    def modify(self, values, model):
+    def apply(self, values, model):
         return replace(model, stiffness_scale=values["stiffness_scale"])
 
 
@@ -255,16 +250,8 @@ class SkiLoadExperiment(Experiment):
         return [Parameter("k", self.k_start(), 1e5, 1e11, "N/m^3", "snow stiffness of p = k e (Eq. 5.6)")]
 
     def model(self, values, effects) -> SkiLoadModel:
-        m = SkiLoadModel(k=float(values["k"]))
-        for effect in effects:
-            m = effect.modify(values, m)
-        return m
-
-    def applicable(self, effect) -> str | None:
-        reason = super().applicable(effect)
-        if reason is None and isinstance(effect, SkiLoadEffect):
-            reason = effect.needs(self)
-        return reason
+        """The base model (elastic snow of stiffness k) with ``effects`` applied at ``values``."""
+        return apply_effects(effects, SkiLoadModel(k=float(values["k"])), values)
 
     def system(self, model: SkiLoadModel) -> SkiSystem:
         """The Exudyn system of the (scaled) ski, built once per stiffness and kept (a few)."""

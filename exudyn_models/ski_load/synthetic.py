@@ -87,7 +87,7 @@ class SkiLoadTruth:
 
 @dataclass(frozen=True)
 class _PowerSnowEffect(SkiLoadEffect):
-    def modify(self, values, model):
+    def apply(self, values, model):
         return replace(model, law=lambda m: PowerSnow(m.k, 1.0 + values["power"]))
 
 
