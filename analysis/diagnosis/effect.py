@@ -39,7 +39,7 @@ the base model first, then each effect in order.  What ``model`` is belongs to t
 kind: the point mass's friction and drag laws (``analysis.pointmass.effects.ForceLaws``),
 the turn track's radius factors (``analysis.track.effects.TrackModel``), the DLT
 calibrator's options (``analysis.dlt.effects.DLTModel``), the ski on snow
-(``exudyn_models.ski_load.experiment.SkiLoadModel``).  ``values`` holds the parameter
+(``exudyn_models.ski_load.effects.SkiLoadModel``).  ``values`` holds the parameter
 values (name -> value) of the point the model is evaluated at; it is None where the
 model is built once for every value, its submodels taking their parameters when
 evaluated (the point mass's laws, the DLT calibrator).  Each kind's effect class

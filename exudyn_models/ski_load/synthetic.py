@@ -19,7 +19,8 @@ from analysis.cases import write_case
 
 from ..ski import Ski, preset
 from ..snow import SnowLaw
-from .experiment import EFFECTS, LoadStep, SkiLoadEffect, SkiLoadExperiment
+from .effects import EFFECTS, SkiLoadEffect
+from .experiment import LoadStep, SkiLoadExperiment
 
 LIBRARY = ("nonlinear_snow", "hypoplastic_snow", "stiffness_scale")
 OUTSIDE = ("power_snow", "soft_shovel")
