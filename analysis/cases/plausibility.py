@@ -7,7 +7,9 @@ explain the value (milliseconds for seconds, grams for kilograms, millimetres
 for metres, kilonewtons for newtons, radians for degrees).
 
 - :data:`QUANTITIES`: the declared ranges and their likely unit mistakes;
-- :func:`check_case`: the checks of one loaded case (run by ``load_case``);
+- :func:`check_case`: the checks of one loaded case (run by ``load_case``), each kind's
+  declared with its schema by its domain (``KindSpec.check``, :func:`check_known`,
+  :func:`check_column`, :func:`check_value`);
 - :func:`check_radians`, :func:`check_length`: the same at the API edge, for
   functions that take SI values (radians, metres);
 - :func:`base_misfit`: after the base fit, the misfit against the declared
@@ -18,13 +20,15 @@ from __future__ import annotations
 import math
 import warnings
 from dataclasses import dataclass
-from typing import Callable, Sequence
+from typing import Sequence
 
 import numpy as np
 
+from .schema import KINDS, Measured
 from .tables import CaseError
 
 MISFIT_RATIO = 30.0   # base rms / declared noise above which the units are suspected
+UNKNOWN_MEASURED = Measured("data", "the measured column", "SI units", "another unit", "sigma")
 
 
 class PlausibilityWarning(UserWarning):
@@ -138,41 +142,10 @@ def check_degrees_column(table, column: str, *, upper: float = 90.0) -> None:
 
 # -- the checks of a loaded case, by kind -------------------------------------------------------
 
-def _known(case, quantity: str, key: str) -> None:
+def check_known(case, quantity: str, key: str) -> None:
+    """The ``[known]`` constant ``key`` of ``case`` (when given) within the range of ``quantity``."""
     if case.known.get(key) is not None:
         check_value(quantity, case.known[key], path=case.toml_path, name=f"[known] {key}")
-
-
-def _straight_run(case) -> None:
-    for key in ("mass", "air_density"):
-        _known(case, key, key)
-    times, profile = case.table("times"), case.table("profile")
-    check_column("course_time", times, "t")
-    i = int(np.argmax(times["t"]))
-    t, x = float(times["t"][i]), float(times["x"][i])
-    if t > 0:
-        distance = math.hypot(x - profile["x"][0], float(np.interp(x, profile["x"], profile["z"]) - profile["z"][0]))
-        check_value("course_speed", distance / t, path=times.path, column="t", line=times.line_of(i))
-
-
-def _traverse(case) -> None:
-    for key in ("mass", "air_density"):
-        _known(case, key, key)
-    pos = case.table("positions")
-    check_column("course_time", pos, "t")
-    i = len(pos) - 1
-    if pos["t"][i] > 0:
-        check_value("course_speed", abs(pos["s"][i] - pos["s"][0]) / (pos["t"][i] - pos["t"][0]),
-                    path=pos.path, column="t", line=pos.line_of(i))
-
-
-def _turn_track(case) -> None:
-    for key in ("sidecut_radius", "sidecut_depth", "contact_length"):
-        _known(case, key, key)
-    runs = case.table("runs")
-    check_degrees_column(runs, "edge_deg")
-    if "speed" in runs:
-        check_column("speed", runs, "speed")
 
 
 def check_ski_table(ski) -> None:
@@ -182,29 +155,12 @@ def check_ski_table(ski) -> None:
         check_column(column, ski, column)
 
 
-def _ski_load(case) -> None:
-    edge = case.known.get("edge_deg")
-    if edge is not None and 0 < edge < 1.6:
-        case.warnings.append(f"{case.toml_path}: [known] edge_deg = {edge:g} deg is a very small edge "
-                             "angle: if it is in radians, give degrees")
-    loads, pen = case.table("loads"), case.table("penetration")
-    check_ski_table(case.table("ski"))
-    if np.max(loads["Fz"]) > 0:
-        check_column("load", loads, "Fz", reduce="max")
-    for column in ("Mx", "My"):
-        check_column("moment", loads, column)
-    check_column("penetration", pen, "e")
-
-
-_CHECKS: dict[str, Callable] = {"straight_run": _straight_run, "traverse": _traverse,
-                                "turn_track": _turn_track, "ski_load": _ski_load}
-
-
 def check_case(case) -> None:
-    """Refuse a case whose values are outside what is physical for their quantity (CaseError)."""
-    check = _CHECKS.get(case.experiment)
-    if check is not None:
-        check(case)
+    """Refuse a case whose values are outside what is physical for their quantity (CaseError):
+    the ``check`` of its kind's schema (:class:`~analysis.cases.schema.KindSpec`)."""
+    spec = KINDS.get(case.experiment)
+    if spec is not None and spec.check is not None:
+        spec.check(case)
 
 
 # -- the API edge: SI values in functions ---------------------------------------------------------
@@ -254,16 +210,6 @@ def check_length(value, name: str, quantity: str = "penetration") -> np.ndarray:
 
 # -- the base fit against the declared noise ---------------------------------------------------------
 
-# kind -> (table, column(s), SI unit, the likely wrong units, noise key)
-MEASURED: dict[str, tuple[str, str, str, str, str]] = {
-    "straight_run": ("times", "t", "s", "ms", "sigma_t"),
-    "traverse": ("positions", "s", "m", "mm or cm; and t in s, not ms", "sigma_s"),
-    "turn_track": ("tracks", "x, y", "m", "mm or cm", "sigma_xy"),
-    "dlt": ("images", "x, y", "image units", "another image scale than sigma_px", "sigma_px"),
-    "ski_load": ("penetration", "e", "m", "mm or cm; and the loads Fz in N, not kN", "sigma_e"),
-}
-
-
 @dataclass(frozen=True)
 class Misfit:
     """The base fit's rms against the declared noise; ``hopeless`` when the model explains nothing."""
@@ -287,8 +233,10 @@ def base_misfit(kind: str, rms: float, sigma: float | None, data: Sequence[float
     ratio = rms / sigma
     signal = float(np.sqrt(np.mean(np.square(data)))) if data is not None and len(data) else float("nan")
     hopeless = bool(math.isfinite(signal) and rms >= 0.5 * signal)
-    table, column, unit, wrong, noise_key = MEASURED.get(
-        kind, ("data", "the measured column", "SI units", "another unit", "sigma"))
+    spec = KINDS.get(kind)
+    measured = spec.measured if spec is not None and spec.measured is not None else UNKNOWN_MEASURED
+    table, column, unit, wrong, noise_key = (measured.table, measured.columns, measured.unit, measured.wrong,
+                                             measured.noise)
     where = f"{source}: " if source else ""
     message = (f"{where}the base model misses the data by {ratio:.3g} x the declared noise {noise_key} = {sigma:.3g} {unit} "
                f"(rms {rms:.4g} {unit}): check that column {column} of the {table} table is in {unit} "

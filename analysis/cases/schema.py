@@ -14,7 +14,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, Iterator
+from typing import Any, Callable, Iterator
 
 from ..plugins import EntryPointModules
 from .tables import Table, read_table
@@ -47,13 +47,31 @@ REQUIRED = object()  # marker: a known constant without default
 
 
 @dataclass(frozen=True)
+class Measured:
+    """The measured column(s) of a kind, named when the base fit misses the declared noise
+    (:func:`analysis.cases.plausibility.base_misfit`)."""
+
+    table: str       # the data table
+    columns: str     # its measured column(s), e.g. "x, y"
+    unit: str        # their SI unit
+    wrong: str       # the likely wrong units, e.g. "mm or cm"
+    noise: str       # the [noise] key of their standard deviation
+
+
+@dataclass(frozen=True)
 class KindSpec:
-    """What one experiment kind of docs/cases.md holds."""
+    """What one experiment kind of docs/cases.md holds.
+
+    ``check``: the plausibility checks of a loaded case (unit mistakes, with the helpers of
+    :mod:`analysis.cases.plausibility`), run by ``load_case``; ``measured``: what the base-misfit
+    message names."""
 
     known: Mapping[str, Any]          # name -> default value, or REQUIRED
     data: Mapping[str, TableSpec]
     noise: tuple[str, ...]
     positive_known: tuple[str, ...] = ()
+    check: Callable[[Any], None] | None = None
+    measured: Measured | None = None
 
 
 ENTRY_POINT_GROUP = "skisnow.case_kinds"

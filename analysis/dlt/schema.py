@@ -2,7 +2,7 @@
 :mod:`analysis.cases` for the experiment of :mod:`.experiment`."""
 from __future__ import annotations
 
-from ..cases.schema import KindSpec, TableSpec, register_kind
+from ..cases.schema import KindSpec, Measured, TableSpec, register_kind
 
 DLT = KindSpec(
     # frame_rate [1/s] (optional): time axis for smoothing, velocities, accelerations
@@ -14,6 +14,7 @@ DLT = KindSpec(
                               nan_ok=("x", "y")),
           "check": TableSpec(("id", "X", "Y", "Z"), types={"id": "str"}, required=False)},
     noise=("sigma_px",),
-    positive_known=("frame_rate",))
+    positive_known=("frame_rate",),
+    measured=Measured("images", "x, y", "image units", "another image scale than sigma_px", "sigma_px"))
 
 register_kind("dlt", DLT, replace=True)

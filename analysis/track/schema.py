@@ -2,7 +2,19 @@
 registered with :mod:`analysis.cases` for the experiment of :mod:`.experiment`."""
 from __future__ import annotations
 
-from ..cases.schema import KindSpec, TableSpec, register_kind
+from ..cases.plausibility import check_column, check_degrees_column, check_known
+from ..cases.schema import KindSpec, Measured, TableSpec, register_kind
+
+
+def check_turn_track(case) -> None:
+    """Ski dimensions, edge angles (degrees) and speeds in their ranges."""
+    for key in ("sidecut_radius", "sidecut_depth", "contact_length"):
+        check_known(case, key, key)
+    runs = case.table("runs")
+    check_degrees_column(runs, "edge_deg")
+    if "speed" in runs:
+        check_column("speed", runs, "speed")
+
 
 TURN_TRACK = KindSpec(
     known={"sidecut_radius": None, "contact_length": None, "sidecut_depth": None,
@@ -10,6 +22,8 @@ TURN_TRACK = KindSpec(
     data={"runs": TableSpec(("run", "edge_deg"), optional=("speed",), types={"run": "int"}),
           "tracks": TableSpec(("run", "x", "y"), types={"run": "int"}, min_rows=3)},
     noise=("sigma_xy",),
-    positive_known=("sidecut_radius", "contact_length", "sidecut_depth"))
+    positive_known=("sidecut_radius", "contact_length", "sidecut_depth"),
+    check=check_turn_track,
+    measured=Measured("tracks", "x, y", "m", "mm or cm", "sigma_xy"))
 
 register_kind("turn_track", TURN_TRACK, replace=True)

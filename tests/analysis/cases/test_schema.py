@@ -29,9 +29,9 @@ def test_each_kind_is_registered_by_the_schema_module_beside_its_experiment():
         assert module.rsplit(".", 1)[0] == experiments[kind].rsplit(".", 1)[0]   # same package
         assert isinstance(KINDS[kind], KindSpec)
     assert sorted(KINDS) == sorted(SCHEMAS)
-    source = (ROOT / "analysis/cases/case.py").read_text(encoding="utf-8") + \
-        (ROOT / "analysis/cases/schema.py").read_text(encoding="utf-8")
-    assert not any(f'"{kind}"' in source for kind in SCHEMAS)     # no kind is spelled out in analysis.cases
+    for module in ("case", "schema", "plausibility"):   # no kind is spelled out in analysis.cases
+        source = (ROOT / f"analysis/cases/{module}.py").read_text(encoding="utf-8")
+        assert not [kind for kind in SCHEMAS if f'"{kind}"' in source], module
 
 
 PROBE = r"""
