@@ -10,7 +10,9 @@ call :func:`register_effect` before running a diagnosis.
 
 Each entry point is named after the kind its module registers, and is imported
 only when that kind is asked for (a module that only adds effects to a kind is
-named ``KIND.<name>``); listing every kind or effect imports them all.
+named ``KIND.<name>``); listing every kind or effect imports them all.  The case
+schema of a kind is registered beside its experiment, with
+:func:`analysis.cases.register_kind` (``skisnow.case_kinds`` entry points).
 """
 from __future__ import annotations
 

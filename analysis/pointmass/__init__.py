@@ -26,13 +26,13 @@ Quick use::
     fit = exp.fit()                                  # mu, cda, v0 with intervals
     better = exp.fit(effects=["velocity_friction"], start=fit)
 """
-from .effects import EFFECTS, PointMassEffect
+from .effects import EFFECTS, ForceLaws, PointMassEffect
 from .runs import PathRun, PointMassExperiment, PointMassFit, StraightRun, Traverse, experiment_from_case
 from .geometry import GridSurface, InclinedPlane, Profile, QuadraticSurface, Track3D, closed_form
 from .model import PointMassModel
 from .solvers import (LeftSurfaceError, ModelDomainError, NotReachedError, solve_dae, solve_ode)
 
-__all__ = ["EFFECTS", "GridSurface", "InclinedPlane", "LeftSurfaceError", "ModelDomainError", "NotReachedError",
+__all__ = ["EFFECTS", "ForceLaws", "GridSurface", "InclinedPlane", "LeftSurfaceError", "ModelDomainError", "NotReachedError",
            "PathRun", "PointMassEffect", "PointMassExperiment", "PointMassFit", "PointMassModel", "Profile",
            "QuadraticSurface", "StraightRun", "Track3D", "Traverse", "closed_form", "experiment_from_case",
            "solve_dae", "solve_ode"]

@@ -66,6 +66,13 @@ class LoadFrictionEffect(PointMassEffect):
     def apply(self, values, laws):
         return laws if isinstance(laws.friction, LoadFriction) else replace(laws, friction=LoadFriction(laws.friction))
 
+    def needs(self, experiment):
+        if experiment.constant_normal_force():
+            return ("load_friction needs a normal force that varies along the run; on this "
+                    f"{experiment.kind} it is constant (Eq. 2.22: N = m g cos(slope)), so a load exponent only "
+                    "rescales mu")
+        return None
+
 
 @dataclass(frozen=True)
 class CrisisDragEffect(PointMassEffect):

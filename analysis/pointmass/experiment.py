@@ -152,16 +152,14 @@ class FrictionExperiment(Experiment):
         reason = super().applicable(effect)
         if reason is not None:
             return reason
-        if effect.id == "load_friction" and self._constant_normal_force():
-            return ("load_friction needs a normal force that varies along the run; on this "
-                    f"{self.kind} it is constant (Eq. 2.22: N = m g cos(slope)), so a load exponent only rescales mu")
         if "v_crit" in effect.parameter_names and not self._crisis_range()[0]:
             lo, hi = self.speed_span()
             return (f"{effect.id} needs a run through a range of speeds: this one covers {lo:.3g}-{hi:.3g} m/s, "
                     "too little for a crisis of width 1 m/s with 2 widths on each side")
         return None
 
-    def _constant_normal_force(self) -> bool:
+    def constant_normal_force(self) -> bool:
+        """Is the normal force the same all along the run at every speed it covers (a plane traverse)?"""
         geo = self.pm.geometry
         lo, hi = self.speed_span()
         q_end = float(self.pm.photocell_x[-1]) if self.pm.kind == "straight_run" else 1.0
