@@ -19,7 +19,8 @@ from analysis.cases import write_case
 
 from ..ski import Ski, preset
 from ..snow import SnowLaw
-from .experiment import EFFECTS, LoadStep, SkiLoadEffect, SkiLoadExperiment
+from .effects import EFFECTS, SkiLoadEffect
+from .experiment import LoadStep, SkiLoadExperiment
 
 LIBRARY = ("nonlinear_snow", "hypoplastic_snow", "stiffness_scale")
 OUTSIDE = ("power_snow", "soft_shovel")
@@ -87,7 +88,7 @@ class SkiLoadTruth:
 
 @dataclass(frozen=True)
 class _PowerSnowEffect(SkiLoadEffect):
-    def modify(self, values, model):
+    def apply(self, values, model):
         return replace(model, law=lambda m: PowerSnow(m.k, 1.0 + values["power"]))
 
 
