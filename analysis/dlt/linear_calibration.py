@@ -33,7 +33,7 @@ from .scaling import Scaling
 
 MIN_POINTS = 6
 # rho from which a calibration is flagged ill-conditioned.  Not Eq. 1.6's 1/6 (where the bound stops
-# being guaranteed): calibrated on the synthetic rig (docs/dlt.md, test_calibrate.py), calibrations with
+# being guaranteed): calibrated on the synthetic rig (docs/dlt.md, test_linear_calibration.py), calibrations with
 # rho >= 0.5 predict the landmarks' image positions about twice as badly as the rest, those with
 # 1/6 <= rho < 0.5 only 1.2 to 1.4 times.
 RHO_WARN = 0.5
