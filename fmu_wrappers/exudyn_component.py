@@ -50,6 +50,9 @@ class ExudynComponent(Component):
     #: equations of motion (needed where the mass matrix is singular: ANCF beams' massless
     #: cross-section modes, see exudyn_models.dynamics.flexible_ski)
     keep_accelerations: bool = False
+    #: keep the solver's Jacobian across communication points (``ExudynStepper``; needs
+    #: ``keep_accelerations``)
+    reuse_jacobian: bool = False
 
     def __init__(self):
         super().__init__()
@@ -86,7 +89,8 @@ class ExudynComponent(Component):
         self._apply_inputs()
         try:
             self.stepper = ExudynStepper(self.system.mbs, self.system.settings, h, start_time=self.time,
-                                         keep_accelerations=self.keep_accelerations)
+                                         keep_accelerations=self.keep_accelerations,
+                                         reuse_jacobian=self.reuse_jacobian)
         except StepFailed as exc:
             raise ComponentError(f"{self.model_name}: {exc}") from None
 

@@ -25,7 +25,22 @@ With generalized-alpha (``spectralRadius < 1``) the solver's algorithmic
 accelerations cannot be set from Python in Exudyn 1.13 (``GetAAlgorithmic``
 returns a copy); each restart begins them at the (kept or computed)
 accelerations.  Either way a step is exactly reproducible: restoring a saved
-state and repeating the step gives the same numbers.
+state and repeating the step gives the same numbers (unless the Jacobian is
+kept, below).
+
+``reuse_jacobian=True`` (only with ``keep_accelerations``): Exudyn's
+``SolveSteps`` starts every call with a new Jacobian, so a restart at each
+communication point renews it even under modified Newton.  Kept, the
+Jacobian of the last Newton update carries over to the next communication
+step (the stepper clears Exudyn's request in the first step's pre-step
+function, unless Exudyn itself asked for an update at the end of the last
+step) and modified Newton renews it only when the iteration stops
+contracting, as in one uninterrupted run.  The converged result is the same
+within the Newton tolerance.  The first step after ``get_state`` or
+``set_state`` computes a new Jacobian, so a restored state continues exactly
+as it did the first time (the kept Jacobian is not part of the state).  (With ``keep_accelerations=False`` Exudyn
+builds the start accelerations' system in the Jacobian's storage, so there
+is nothing to keep.)
 
 The state (``get_state``/``set_state``) is a dict of float arrays:
 ``ode2``, ``ode2_t``, ``ode2_tt``, ``ode1``, ``ae``, ``data`` and ``time``.
@@ -75,15 +90,24 @@ class ExudynStepper:
     """
 
     def __init__(self, mbs: exu.MainSystem, settings: exu.SimulationSettings,
-                 max_internal_step: float, start_time: float = 0.0, keep_accelerations: bool = False):
+                 max_internal_step: float, start_time: float = 0.0, keep_accelerations: bool = False,
+                 reuse_jacobian: bool = False):
         if not (max_internal_step > 0 and math.isfinite(max_internal_step)):
             raise ValueError(f"max_internal_step must be a positive number of seconds, got {max_internal_step!r}")
+        if reuse_jacobian and not keep_accelerations:
+            raise ValueError("reuse_jacobian needs keep_accelerations=True (a consistent restart computes "
+                             "the start accelerations in the Jacobian's storage)")
         self.mbs = mbs
         self.settings = settings
         self.max_internal_step = float(max_internal_step)
         self.time = float(start_time)
         self.keep_accelerations = bool(keep_accelerations)
+        self.reuse_jacobian = bool(reuse_jacobian)
         self.solver = exu.MainSolverImplicitSecondOrder()
+        #: the next step keeps the solver's factorized Jacobian (set after each successful step)
+        self._keep_jacobian = False
+        if self.reuse_jacobian:
+            self._wrap_pre_step()
         ti = settings.timeIntegration
         ti.startTime = self.time
         ti.endTime = self.time + self.max_internal_step
@@ -115,6 +139,9 @@ class ExudynStepper:
         if self.keep_accelerations:
             sd.SetODE2Coordinates_tt(self._accelerations, cur)
         ok = self.solver.SolveSteps(self.mbs, self.settings)
+        self._keep_jacobian = False
+        # Exudyn's own request for the next step (modified Newton asks for one after a poor step)
+        wants_update = bool(self.solver.conv.jacobianUpdateRequested)
         message = "" if ok else self.solver.GetErrorString() or "the solver did not converge"
         if ok:
             state = sd.GetSystemState(cur)
@@ -128,9 +155,29 @@ class ExudynStepper:
                              f"{message.strip()}")
         self.time = self.time + dt
         self._accelerations = accelerations
+        self._keep_jacobian = self.reuse_jacobian and not wants_update
         sd.SetSystemState(state, exu.ConfigurationType.Initial)       # the next restart point
         if self.keep_accelerations:
             sd.SetODE2Coordinates_tt(accelerations, exu.ConfigurationType.Initial)
+
+    def _wrap_pre_step(self) -> None:
+        """Put a pre-step function in front of the system's own (if any) that, in the first internal
+        step of a communication step, withdraws the Jacobian update ``SolveSteps`` requests."""
+        own = self.mbs.GetPreStepUserFunction()          # Exudyn 1.13: {'function': f, 'type': 'Python'}
+        if isinstance(own, dict):
+            if own.get("type", "Python") != "Python" and own.get("function") not in (None, 0):
+                raise ValueError("reuse_jacobian cannot be combined with a compiled (symbolic) pre-step function")
+            own = own.get("function")
+        own = own if callable(own) else None
+        conv = self.solver.conv
+
+        def pre_step(mbs, t):
+            if self._keep_jacobian:
+                conv.jacobianUpdateRequested = False
+                self._keep_jacobian = False
+            return own(mbs, t) if own is not None else True
+
+        self.mbs.SetPreStepUserFunction(pre_step)
 
     def _back_to_start(self) -> None:
         """After a failed step: the current configuration := the restart point (initial configuration)."""
@@ -162,7 +209,8 @@ class ExudynStepper:
         sd.SetODE2Coordinates_tt(self._accelerations, exu.ConfigurationType.Initial)
 
     def get_state(self) -> dict[str, np.ndarray]:
-        """A deep copy of everything the next step depends on."""
+        """A deep copy of everything the next step depends on (the next step renews the Jacobian)."""
+        self._keep_jacobian = False
         state = self._current_arrays()
         state["ode2_tt"] = self._accelerations.copy()
         state["time"] = np.array([self.time])
@@ -190,5 +238,6 @@ class ExudynStepper:
             sd.SetSystemState(system_state, config)
             sd.SetODE2Coordinates_tt(arrays["ode2_tt"], config)
         self._accelerations = arrays["ode2_tt"]
+        self._keep_jacobian = False
         self.time = float(np.asarray(state["time"]).ravel()[0])
         sd.SetTime(self.time, exu.ConfigurationType.Current)

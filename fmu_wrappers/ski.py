@@ -110,6 +110,8 @@ class SnowSystemComponent(ExudynComponent):
     """An Exudyn component whose model is a SnowContactSystem in ``self.model``."""
 
     keep_accelerations = True
+    #: the Jacobian (48 ANCF elements: 12-13 ms, docs/dynamics.md) carries over communication points
+    reuse_jacobian = True
     model = None
 
     def _start(self, make) -> ExudynSystem:

@@ -95,10 +95,11 @@ def uninterrupted_solve_dynamic():
     return np.array(q)
 
 
-def stepped(keep_accelerations, spectral_radius=1.0):
+def stepped(keep_accelerations, spectral_radius=1.0, reuse_jacobian=False):
     sc, mbs, load = oscillator()
     mbs.SetLoadParameter(load, "load", force(0))
-    stepper = ExudynStepper(mbs, quiet_settings(spectral_radius), H_INTERNAL, keep_accelerations=keep_accelerations)
+    stepper = ExudynStepper(mbs, quiet_settings(spectral_radius), H_INTERNAL, keep_accelerations=keep_accelerations,
+                            reuse_jacobian=reuse_jacobian)
     q = []
     for k in range(N):
         mbs.SetLoadParameter(load, "load", force(k))
@@ -121,10 +122,29 @@ def test_keep_accelerations_equals_one_uninterrupted_run():
     assert np.max(np.abs(q - ref)) <= 1e-12 * np.max(np.abs(ref))
 
 
-@pytest.mark.parametrize("keep", [False, True])
-def test_restore_reproduces_the_continuation_exactly(keep):
+def test_kept_jacobian_carries_over_communication_points():
+    # linear system: one Jacobian is exact for all steps; without keeping it every communication
+    # step (SolveSteps call) computes a new one
+    q, stepper = stepped(keep_accelerations=True, reuse_jacobian=True)
+    ref = uninterrupted_solve_dynamic()
+    assert np.max(np.abs(q - ref)) <= 1e-12 * np.max(np.abs(ref))
+    assert stepper.solver.it.newtonJacobiCount == 1
+    _, renewing = stepped(keep_accelerations=True)
+    assert renewing.solver.it.newtonJacobiCount == N
+
+
+def test_kept_jacobian_needs_kept_accelerations():
+    sc, mbs, load = oscillator()
+    with pytest.raises(ValueError, match="keep_accelerations"):
+        ExudynStepper(mbs, quiet_settings(), H_INTERNAL, reuse_jacobian=True)
+
+
+@pytest.mark.parametrize("keep, reuse", [(False, False), (True, False), (True, True)])
+def test_restore_reproduces_the_continuation_exactly(keep, reuse):
     sc, mbs, load = bouncing_mass()
-    stepper = ExudynStepper(mbs, quiet_settings(0.8), 2e-4, keep_accelerations=keep)
+    settings = quiet_settings(0.8)
+    settings.timeIntegration.newton.useModifiedNewton = True
+    stepper = ExudynStepper(mbs, settings, 2e-4, keep_accelerations=keep, reuse_jacobian=reuse)
     for _ in range(30):
         stepper.step(2e-3)
     saved = stepper.get_state()

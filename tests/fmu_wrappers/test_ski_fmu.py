@@ -4,6 +4,7 @@ References: the model driven directly (exudyn_models.dynamics.DrivenSki with
 exudyn_models.dynamics.simulate, no FMI code); fmpy and its validator; the
 component's own parameter checks.
 """
+import functools
 import math
 
 import fmpy
@@ -46,25 +47,36 @@ def test_simulate_fmu_runs_the_ski_and_the_sledge(fmus, fmus3, version):
     assert r["speed"][-1] > 3.0                                       # and faster
 
 
-def direct_run():
-    """The ski driven directly: DrivenSki + simulate, the inputs changed at the communication points."""
+@functools.lru_cache(maxsize=None)
+def direct_run(newton_tolerance=1e-4):
+    """The ski driven directly: DrivenSki + one simulate run, the inputs changed at the communication
+    points by an observer (one Exudyn solver throughout, its Jacobian kept as modified Newton decides,
+    as the FMU keeps it across communication points)."""
     ski = DrivenSki(preset("A"), HypoplasticSnow(6.25e6), speed=10.0, edge_angle=math.radians(20.0),
                     elements=6, friction=CoulombFriction(0.05), guidance=SideGuidance(100e3))
     ski.settle(700.0)
     out = []
-    for k in range(N):
-        ski.set_loads(load(k), 0.0, 0.0)
-        ski.set_edge_angle(math.radians(20.0))
-        simulate(ski, H, 2e-3, settings=solver_settings(2e-3, spectral_radius=1.0), observe_every=100)
+
+    def at_communication_point(t):
+        k = int(round(t / H))
+        if abs(t - k * H) > 1e-9 * H or k < 1:
+            return
         out.append([ski.binding_kinematics()["normal_displacement"], ski.binding_reactions()["force_lateral"],
                     ski.carving_radius()])
+        ski.set_loads(load(k), 0.0, 0.0)
+
+    ski.set_loads(load(0), 0.0, 0.0)
+    ski.set_edge_angle(math.radians(20.0))
+    ski.observers.append(at_communication_point)
+    simulate(ski, N * H, 2e-3, settings=solver_settings(2e-3, spectral_radius=1.0, newton_tolerance=newton_tolerance),
+             observe_every=100)
     return np.array(out)
 
 
 @pytest.mark.parametrize("version", VERSIONS)
 def test_fmu_run_equals_the_direct_exudyn_run(fmus, fmus3, version):
     # trapezoidal rule (spectral radius 1): restarting at every communication point with the
-    # accelerations kept is the uninterrupted run (tests/fmu_wrappers/test_exudyn_stepper.py)
+    # accelerations and the Jacobian kept is the uninterrupted run (tests/fmu_wrappers/test_exudyn_stepper.py)
     d = Driver(pick(fmus, fmus3, version)["ski"])
     try:
         d.set(**PARAMS)
@@ -78,8 +90,16 @@ def test_fmu_run_equals_the_direct_exudyn_run(fmus, fmus3, version):
     finally:
         d.close()
     want = direct_run()
-    rel = np.max(np.abs(np.array(got) - want) / np.max(np.abs(want), axis=0))
-    assert rel <= 1e-9, rel
+    scale = np.max(np.abs(want), axis=0)
+    rel = np.abs(np.array(got) - want) / scale
+    # the same steps and Jacobian decisions: the runs differ only by the rounding of the communication
+    # times (exactly equal for the first steps) carried on by modified Newton, which stops at its
+    # tolerance (1e-4 of the residual, the FMU's default).  Bound: a thousandth of what that tolerance
+    # itself does to the direct run (against 1e-8), per output
+    newton = np.max(np.abs(direct_run(1e-8) - want) / scale, axis=0)
+    assert np.all(newton > 0)
+    assert np.array_equal(rel[0], np.zeros(3)), rel[0]
+    assert np.all(rel.max(axis=0) <= 1e-3 * newton), (rel.max(axis=0), newton)
 
 
 @pytest.mark.parametrize("version", VERSIONS)
