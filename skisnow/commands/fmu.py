@@ -116,6 +116,7 @@ def _prepare_out(out: Path, names: list[str], overwrite: bool) -> None:
 def run_cosim(args) -> int:
     import numpy as np
     from fmu_wrappers.build import build_fmu
+    from fmu_wrappers.master import MasterError
     from fmu_wrappers.turn import plot_turn, run_turn
 
     for name in ("step", "speed", "turn_radius", "mass"):
@@ -139,11 +140,17 @@ def run_cosim(args) -> int:
         skier = args.skier or str(build_fmu("skier", tmp))
         ski = args.ski or str(build_fmu("mass_spring", tmp))
         _progress(f"coupling {Path(skier).name} with {Path(ski).name}")
-        run = run_turn(skier, ski, stop_time=args.stop_time, step=args.step, extrapolation=args.extrapolation,
-                       iterations=args.iterations, speed=args.speed, turn_radius=args.turn_radius,
-                       skier_parameters=dict(mass=args.mass, slope_angle=math.radians(args.slope_deg),
-                                             angulation=math.radians(args.angulation_deg)),
-                       progress=_progress)
+        try:
+            run = run_turn(skier, ski, stop_time=args.stop_time, step=args.step, extrapolation=args.extrapolation,
+                           iterations=args.iterations, speed=args.speed, turn_radius=args.turn_radius,
+                           skier_parameters=dict(mass=args.mass, slope_angle=math.radians(args.slope_deg),
+                                                 angulation=math.radians(args.angulation_deg)),
+                           progress=_progress)
+        except MasterError as exc:
+            # the coupling failed (e.g. Gauss-Seidel unstable at this step): say so, write nothing
+            print(f"skisnow: error: the co-simulation stopped: {exc}; a smaller --step may run "
+                  f"(docs/fmu.md)", file=sys.stderr)
+            return 1
         result = run.result
         plot_turn(run, out / "turn.png")
         names_out = list(result.values)

@@ -1,5 +1,6 @@
 """skisnow/commands/fmu.py: ``skisnow fmu build`` and ``skisnow cosim``."""
 import json
+from pathlib import Path
 
 from fmpy.validation import validate_fmu
 
@@ -47,6 +48,23 @@ def test_cosim_bad_input(tmp_path, capsys):
     assert main(["cosim", "--out", str(tmp_path / "b")]) == 2
     assert "not written by 'skisnow cosim'" in capsys.readouterr().err
     assert (tmp_path / "b" / "turn.csv").read_text() == "user data"
+
+
+def test_cosim_that_fails_says_so_in_one_line_and_writes_nothing(tmp_path, capsys, monkeypatch):
+    import fmu_wrappers.build
+    import fmu_wrappers.turn
+    from fmu_wrappers.master import MasterError
+
+    def failing_turn(*args, **kwargs):
+        raise MasterError("a slave could not take the step from t = 0.02 s with H = 7.81e-05 s")
+
+    monkeypatch.setattr(fmu_wrappers.build, "build_fmu", lambda name, folder: Path(folder) / f"{name}.fmu")
+    monkeypatch.setattr(fmu_wrappers.turn, "run_turn", failing_turn)
+    out = tmp_path / "c"
+    assert main(["cosim", "--step", "0.005", "--out", str(out), "--parents"]) == 1
+    err = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("skisnow: error")]
+    assert len(err) == 1 and "co-simulation stopped" in err[0] and "t = 0.02 s" in err[0] and "--step" in err[0]
+    assert not out.exists() or not any(out.iterdir())
 
 
 def test_fmu_check_names_what_a_host_needs_and_what_is_missing(tmp_path, capsys, monkeypatch):
