@@ -6,17 +6,26 @@
    the same run (over 0.3 s): Exudyn's full Newton (Jacobian every iteration),
    relative tolerance 1e-8, time step 1 ms.  Compared: modified Newton with the
    Jacobian kept over iterations and steps, tolerance 1e-4, steps of 2 and 5 ms.
-   Printed: real-time factor (simulated s per wall s), cost per simulated
-   second relative to the baseline, Newton iterations and Jacobians per step,
-   and the heading after 3 s against the 2 ms run (the accuracy of 5 ms).
+   Compared: modified Newton with the Jacobian kept over iterations and steps,
+   tolerance 1e-4 and 1e-3, steps of 2, 5 and (elastic) 10 ms.
+   Printed: real-time factor (simulated s per CPU s of this process: on a
+   shared machine the wall time also counts the other jobs), cost per
+   simulated second relative to the baseline, Newton iterations and Jacobians
+   per step, and the heading after 3 s against the 2 ms run.
 2. The ski FMU at a 1 ms communication step: the model stepped directly
-   (``ExudynStepper.step`` on the component's system: the baseline), the
-   component (``SkiComponent.step``: inputs, step, outputs), the FMI 2.0 FMU
-   through fmpy's low-level API (setReal, doStep, getReal).  The three run
-   side by side in blocks of 10 steps, timed by the process's CPU time; the
-   ratios are medians of the blocks' ratios.
+   (``ExudynStepper.step`` on the component's system, the Jacobian kept across
+   communication points: the baseline), the same with the Jacobian renewed at
+   every communication point (as before ``reuse_jacobian``), the component
+   (``SkiComponent.step``: inputs, step, outputs), the FMI 2.0 FMU through
+   fmpy's low-level API (setReal, doStep, getReal).  They run side by side in
+   blocks of 10 steps, timed by the process's CPU time; the ratios are medians
+   of the blocks' ratios.
+3. The coupled turn of ``skisnow cosim`` (skier FMU + the flexible ski FMU,
+   its defaults: 16 elements, elastic snow), 0.1 s: CPU time at a 1 ms
+   communication step (Gauss-Seidel, constant extrapolation), and whether it
+   runs at 5 ms (plain and with 2 extra sweeps).
 
-Run: ``python benchmarks/bench_dynamics.py`` (about 2 minutes on one core; ``--fmu-only``: the FMU part alone).
+Run: ``python benchmarks/bench_dynamics.py`` (several minutes on one core; ``--fmu-only``: parts 2 and 3).
 """
 from __future__ import annotations
 
@@ -52,19 +61,19 @@ def sledge(snow):
 
 
 def run(snow, duration, step, repeat=1, **settings):
-    """Best of ``repeat`` runs (the machine is shared); states recorded every 20 ms."""
+    """Best of ``repeat`` runs (CPU time of this process; the machine is shared); states recorded every 20 ms."""
     best = None
     for _ in range(repeat):
         s = sledge(snow)
         cfg = solver_settings(step, **settings)
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         r = simulate(s, duration, step, settings=cfg, observe_every=max(1, int(round(0.05 / step))),
                      record_every=max(1, int(round(0.02 / step))))
-        wall = time.perf_counter() - t0
-        best = wall if best is None else min(best, wall)
-    wall = best
+        cpu = time.process_time() - t0
+        best = cpu if best is None else min(best, cpu)
+    cpu = best
     steps = max(r.solver_stats["steps"], 1)
-    return {"rt": duration / wall, "cost": wall / duration, "newton": r.solver_stats["newton_iterations"] / steps,
+    return {"rt": duration / cpu, "cost": cpu / duration, "newton": r.solver_stats["newton_iterations"] / steps,
             "jacobians": r.solver_stats["jacobians"] / steps, "heading": s.frame_state()["heading"]}
 
 
@@ -73,7 +82,7 @@ def bench_sledge():
     progress("sledge baseline: full Newton, tolerance 1e-8, 1 ms, 0.3 s")
     base = run(ElasticSnow(6.25e6), 0.3, 1e-3, modified_newton=False, newton_tolerance=1e-8, spectral_radius=0.8)
     rows.append(("elastic, full Newton, tol 1e-8, h = 1 ms (0.3 s)", base))
-    for step, tol in ((2e-3, 1e-4), (5e-3, 1e-4), (5e-3, 1e-3)):
+    for step, tol in ((2e-3, 1e-4), (5e-3, 1e-4), (5e-3, 1e-3), (10e-3, 1e-3)):
         progress(f"sledge elastic, modified Newton, tolerance {tol:g}, h = {step * 1e3:g} ms, 3 s")
         rows.append((f"elastic, modified Newton, tol {tol:g}, h = {step * 1e3:g} ms (3 s)",
                      run(ElasticSnow(6.25e6), 3.0, step, repeat=2, newton_tolerance=tol)))
@@ -87,16 +96,17 @@ def bench_sledge():
         heading = f"{math.degrees(row['heading']):.3f} deg" if "3 s" in name else ""
         print(f"{name:58s} {row['rt']:11.3f} {row['cost'] / base['cost']:13.3f} {row['newton']:11.2f} "
               f"{row['jacobians']:8.3f} {heading:>12s}")
-    h2, h5, h5l = rows[1][1]["heading"], rows[2][1]["heading"], rows[3][1]["heading"]
-    print(f"heading after 3 s, 5 ms against 2 ms: {math.degrees(h5 - h2):+.4f} deg; Newton tolerance 1e-3 "
-          f"against 1e-4: {math.degrees(h5l - h5):+.5f} deg (of {math.degrees(h2 - math.radians(20.0)):.2f} deg "
-          f"turned)")
-    fast, hypo = rows[3][1], rows[4][1]
-    for label, ok in ((f"elastic, 5 ms, tol 1e-3 >= 3x real time ({fast['rt']:.2f}x)", fast["rt"] >= 3.0),
-                      (f"its heading within 0.2 deg of the 2 ms run ({abs(math.degrees(h5l - h2)):.3f} deg)",
-                       abs(math.degrees(h5l - h2)) <= 0.2),
-                      (f"hypoplastic >= 1x real time ({hypo['rt']:.2f}x)", hypo["rt"] >= 1.0)):
-        print(f"target {label}: {'met' if ok else 'not met'}")
+    h2, h5, h5l, h10 = (rows[k][1]["heading"] for k in (1, 2, 3, 4))
+    print(f"heading after 3 s against 2 ms: 5 ms {math.degrees(h5l - h2):+.4f} deg, 10 ms "
+          f"{math.degrees(h10 - h2):+.4f} deg; Newton tolerance 1e-3 against 1e-4 (5 ms): "
+          f"{math.degrees(h5l - h5):+.5f} deg (of {math.degrees(h2 - math.radians(20.0)):.2f} deg turned)")
+    hypo = rows[5][1]
+    for step, row, heading in (("5 ms", rows[3][1], h5l), ("10 ms", rows[4][1], h10)):
+        accurate = abs(math.degrees(heading - h2)) <= 0.2
+        print(f"target elastic, {step}, tol 1e-3: >= 3x real time ({row['rt']:.2f}x): "
+              f"{'met' if row['rt'] >= 3.0 else 'not met'}; heading within 0.2 deg of the 2 ms run "
+              f"({abs(math.degrees(heading - h2)):.3f} deg): {'met' if accurate else 'not met'}")
+    print(f"target hypoplastic >= 1x real time ({hypo['rt']:.2f}x): {'met' if hypo['rt'] >= 1.0 else 'not met'}")
 
 
 def bench_fmu(steps=300, dt=1e-3, rounds=30):
@@ -125,11 +135,19 @@ def bench_fmu(steps=300, dt=1e-3, rounds=30):
 
     direct_c, comp = component(), component()
     model, stepper = direct_c.model, direct_c.stepper
+    SkiComponent.reuse_jacobian = False
+    renew_c = component()
+    SkiComponent.reuse_jacobian = True
 
     def run_direct(ks):
         for k in ks:
             model.set_loads(load(k), 0.0, 0.0)
             stepper.step(dt)
+
+    def run_renewing(ks):
+        for k in ks:
+            renew_c.model.set_loads(load(k), 0.0, 0.0)
+            renew_c.stepper.step(dt)
 
     def run_component(ks):
         for k in ks:
@@ -138,8 +156,9 @@ def bench_fmu(steps=300, dt=1e-3, rounds=30):
             comp.get("binding_displacement")
 
     block = steps // rounds
-    times = {"direct": [], "component": [], "fmu": []}
-    progress(f"ski FMU overhead: direct stepper, component and FMU (FMI 2.0, fmpy), {rounds} blocks")
+    times = {"direct": [], "renewing": [], "component": [], "fmu": []}
+    progress(f"ski FMU overhead: direct stepper (Jacobian kept, renewed), component and FMU (FMI 2.0, fmpy), "
+             f"{rounds} blocks")
     with tempfile.TemporaryDirectory() as tmp:
         path = build_fmu("ski", tmp)
         md = read_model_description(str(path))
@@ -162,10 +181,10 @@ def bench_fmu(steps=300, dt=1e-3, rounds=30):
                 fmu.doStep(currentCommunicationPoint=k * dt, communicationStepSize=dt)
                 fmu.getReal(outs)
 
-        runs = [("direct", run_direct), ("component", run_component), ("fmu", run_fmu)]
+        runs = [("direct", run_direct), ("renewing", run_renewing), ("component", run_component), ("fmu", run_fmu)]
         for r in range(rounds):
             ks = range(r * block, (r + 1) * block)
-            for name, fn in runs[r % 3:] + runs[:r % 3]:
+            for name, fn in runs[r % 4:] + runs[:r % 4]:
                 t0 = time.process_time()
                 fn(ks)
                 times[name].append((time.process_time() - t0) / block)
@@ -178,7 +197,9 @@ def bench_fmu(steps=300, dt=1e-3, rounds=30):
     print(f"\nSki FMU ({ELEMENTS} elements, elastic snow) at a {dt * 1e3:g} ms communication step, "
           f"{rounds} blocks of {block} steps (CPU time)")
     print(f"{'':44s} {'ms/step':>8s} {'ratio':>7s}")
-    for name, label in (("direct", "direct ExudynStepper.step (baseline)"), ("component", "SkiComponent.step (+ outputs)"),
+    for name, label in (("direct", "direct ExudynStepper.step (baseline)"),
+                        ("renewing", "direct, Jacobian renewed every step (before)"),
+                        ("component", "SkiComponent.step (+ outputs)"),
                         ("fmu", "FMU FMI 2.0 via fmpy (set, doStep, get)")):
         print(f"{label:44s} {min(times[name]) * 1e3:8.3f} {ratio(name, 'direct'):7.3f}")
     overhead = 100 * (ratio("fmu", "direct") - 1)
@@ -187,7 +208,46 @@ def bench_fmu(steps=300, dt=1e-3, rounds=30):
           f"target <= 5 %: {'met' if overhead <= 5.0 else 'not met'}")
 
 
+def bench_cosim(stop=0.1):
+    """The coupled turn (``fmu_wrappers.turn.run_turn``, the defaults of ``skisnow cosim``) with the
+    flexible ski FMU: CPU time of this process (the FMUs run in it) per simulated second; at 1 ms
+    also the rate of the stepping alone (a run of 2 ``stop`` less one of ``stop``: without the
+    start, where both FMUs and the in-process start of the ski settle the ski)."""
+    from fmu_wrappers.build import build_fmu
+    from fmu_wrappers.master import MasterError
+    from fmu_wrappers.turn import run_turn
+
+    print(f"\nCoupled turn, skier FMU + flexible ski FMU (defaults), {stop:g} s, constant extrapolation")
+    with tempfile.TemporaryDirectory() as tmp:
+        skier, ski = build_fmu("skier", tmp), build_fmu("ski", tmp)
+        rows = {}
+        for step, sweeps in ((1e-3, 0), (5e-3, 0), (5e-3, 2)):
+            progress(f"coupled turn, H = {step * 1e3:g} ms, {sweeps} extra sweeps")
+            t0 = time.process_time()
+            try:
+                run = run_turn(str(skier), str(ski), stop_time=stop, step=step, extrapolation="constant",
+                               iterations=sweeps)
+                cpu = time.process_time() - t0
+                rows[(step, sweeps)] = stop / cpu
+                line = f"H = {step * 1e3:g} ms, {sweeps} extra sweeps: {stop / cpu:.3f}x real time"
+                if step == 1e-3:
+                    t1 = time.process_time()
+                    run_turn(str(skier), str(ski), stop_time=2 * stop, step=step, extrapolation="constant",
+                             iterations=sweeps)
+                    stepping = stop / (time.process_time() - t1 - cpu)
+                    rows[(step, sweeps)] = stepping
+                    line += f" with the start, {stepping:.3f}x the stepping alone"
+                print(f"{line} ({len(run.result.rejected)} rejected steps)")
+            except MasterError as exc:
+                print(f"H = {step * 1e3:g} ms, {sweeps} extra sweeps: fails ({str(exc)[:110]}...)")
+    fast = [rt for (step, _), rt in rows.items() if step >= 5e-3]
+    print(f"target coupled turn >= 1x real time at H >= 5 ms: "
+          f"{'met' if fast and max(fast) >= 1.0 else 'not met'}"
+          + (f" (1 ms, stepping alone: {rows[(1e-3, 0)]:.3f}x)" if (1e-3, 0) in rows else ""))
+
+
 if __name__ == "__main__":
     if "--fmu-only" not in sys.argv:
         bench_sledge()
     bench_fmu()
+    bench_cosim()

@@ -40,7 +40,8 @@ class ExudynComponent(Component):
     """Subclasses implement ``_build_system``, ``_apply_inputs`` and ``_update_outputs``.
 
     ``max_internal_step`` (s) is read from the parameter of that name if the
-    component declares one, else from the class attribute.  A parameter
+    component declares one, else from the class attribute; so is
+    ``exact_restore`` (``ExudynStepper``; default True).  A parameter
     ``max_communication_step`` (s, 0 = none), if declared, makes longer steps
     be discarded, so that a master retries with shorter ones.
     """
@@ -90,7 +91,8 @@ class ExudynComponent(Component):
         try:
             self.stepper = ExudynStepper(self.system.mbs, self.system.settings, h, start_time=self.time,
                                          keep_accelerations=self.keep_accelerations,
-                                         reuse_jacobian=self.reuse_jacobian)
+                                         reuse_jacobian=self.reuse_jacobian,
+                                         exact_restore=bool(self.values.get("exact_restore", True)))
         except StepFailed as exc:
             raise ComponentError(f"{self.model_name}: {exc}") from None
 

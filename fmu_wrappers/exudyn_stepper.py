@@ -36,9 +36,13 @@ step (the stepper clears Exudyn's request in the first step's pre-step
 function, unless Exudyn itself asked for an update at the end of the last
 step) and modified Newton renews it only when the iteration stops
 contracting, as in one uninterrupted run.  The converged result is the same
-within the Newton tolerance.  The first step after ``get_state`` or
-``set_state`` computes a new Jacobian, so a restored state continues exactly
-as it did the first time (the kept Jacobian is not part of the state).  (With ``keep_accelerations=False`` Exudyn
+within the Newton tolerance.  The first step after ``set_state`` computes a
+new Jacobian.  With ``exact_restore=True`` (default) so does the first step
+after ``get_state``, so a restored state continues exactly as it did the
+first time (the kept Jacobian is not part of the state); with
+``exact_restore=False`` the Jacobian is kept across a save too (for masters
+that save every step in case they must roll back), and a restored state
+continues within the Newton tolerance of its first continuation.  (With ``keep_accelerations=False`` Exudyn
 builds the start accelerations' system in the Jacobian's storage, so there
 is nothing to keep.)
 
@@ -91,7 +95,7 @@ class ExudynStepper:
 
     def __init__(self, mbs: exu.MainSystem, settings: exu.SimulationSettings,
                  max_internal_step: float, start_time: float = 0.0, keep_accelerations: bool = False,
-                 reuse_jacobian: bool = False):
+                 reuse_jacobian: bool = False, exact_restore: bool = True):
         if not (max_internal_step > 0 and math.isfinite(max_internal_step)):
             raise ValueError(f"max_internal_step must be a positive number of seconds, got {max_internal_step!r}")
         if reuse_jacobian and not keep_accelerations:
@@ -103,6 +107,7 @@ class ExudynStepper:
         self.time = float(start_time)
         self.keep_accelerations = bool(keep_accelerations)
         self.reuse_jacobian = bool(reuse_jacobian)
+        self.exact_restore = bool(exact_restore)
         self.solver = exu.MainSolverImplicitSecondOrder()
         #: the next step keeps the solver's factorized Jacobian (set after each successful step)
         self._keep_jacobian = False
@@ -209,8 +214,10 @@ class ExudynStepper:
         sd.SetODE2Coordinates_tt(self._accelerations, exu.ConfigurationType.Initial)
 
     def get_state(self) -> dict[str, np.ndarray]:
-        """A deep copy of everything the next step depends on (the next step renews the Jacobian)."""
-        self._keep_jacobian = False
+        """A deep copy of everything the next step depends on (with ``exact_restore`` the next step
+        renews the Jacobian)."""
+        if self.exact_restore:
+            self._keep_jacobian = False
         state = self._current_arrays()
         state["ode2_tt"] = self._accelerations.copy()
         state["time"] = np.array([self.time])

@@ -54,6 +54,10 @@ def snow_parameters():
         parameter("max_internal_step", 2e-3, "s", "largest internal time step of Exudyn's generalized-alpha"),
         parameter("spectral_radius", 0.5, description="generalized-alpha spectral radius"),
         parameter("max_communication_step", 0.0, "s", "longer communication steps are discarded; 0 = no limit"),
+        parameter("exact_restore", True, description="true: the step after a state save renews Exudyn's "
+                  "Jacobian, so a restored state continues bitwise as the first time; false: the Jacobian is "
+                  "kept across saves too (faster for a master that saves every step), a restored state "
+                  "continues within the Newton tolerance (1e-4)"),
     )
 
 

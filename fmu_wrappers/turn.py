@@ -71,6 +71,12 @@ def ski_contract_start(ski_fmu, skier_parameters: dict) -> dict:
     return {k: v for k, v in start.items() if k in declared}
 
 
+def _declares(fmu, name: str) -> bool:
+    """True if ``fmu`` has a parameter ``name``."""
+    md = read_model_description(str(fmu))
+    return any(v.name == name and v.causality == "parameter" for v in md.modelVariables)
+
+
 def initial_binding_displacement(ski_fmu, ski_parameters: dict) -> float | None:
     """The binding displacement a skisnow ski FMU starts with (its component initialized here with
     the same parameters), or None for a foreign FMU."""
@@ -121,6 +127,10 @@ def run_turn(skier_fmu, ski_fmu, stop_time: float | None = None, step: float = 1
     ski_p = dict(ski_parameters or {})
     if interface == "ski contract":
         ski_p = {**ski_contract_start(ski_fmu, skier_p), **ski_p}
+        if _declares(ski_fmu, "exact_restore"):
+            # the master saves every step in case it must roll back; keeping the ski's Jacobian
+            # across those saves costs bitwise round trips, not accuracy (docs/dynamics.md)
+            ski_p.setdefault("exact_restore", False)
         start = initial_binding_displacement(ski_fmu, ski_p)
         if start is not None:           # the skier's equilibrium start needs the binding's start
             skier_p.setdefault("binding_displacement", start)

@@ -133,6 +133,24 @@ def test_kept_jacobian_carries_over_communication_points():
     assert renewing.solver.it.newtonJacobiCount == N
 
 
+@pytest.mark.parametrize("exact, jacobians", [(True, N), (False, 1)])
+def test_a_state_save_renews_the_kept_jacobian_only_for_exact_restores(exact, jacobians):
+    # a master that saves every communication point (to roll back if needed)
+    sc, mbs, load = oscillator()
+    mbs.SetLoadParameter(load, "load", force(0))
+    stepper = ExudynStepper(mbs, quiet_settings(), H_INTERNAL, keep_accelerations=True, reuse_jacobian=True,
+                            exact_restore=exact)
+    q = []
+    for k in range(N):
+        stepper.get_state()
+        mbs.SetLoadParameter(load, "load", force(k))
+        stepper.step(H)
+        q.append(np.array(mbs.systemData.GetODE2Coordinates()))
+    ref = uninterrupted_solve_dynamic()
+    assert np.max(np.abs(np.array(q) - ref)) <= 1e-12 * np.max(np.abs(ref))
+    assert stepper.solver.it.newtonJacobiCount == jacobians
+
+
 def test_kept_jacobian_needs_kept_accelerations():
     sc, mbs, load = oscillator()
     with pytest.raises(ValueError, match="keep_accelerations"):

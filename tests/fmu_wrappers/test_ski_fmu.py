@@ -142,6 +142,34 @@ def test_bad_input_gives_an_error_status_and_a_message(fmus, fmus3, version):
         d.close()
 
 
+def test_without_exact_restore_a_restored_state_continues_within_the_newton_tolerance():
+    # exact_restore = False keeps the Jacobian across state saves: the continuation after a restore
+    # starts from a new Jacobian, the first one from the kept one; both converge to Newton's relative
+    # tolerance (1e-4, solver_settings)
+    c = SkiComponent()
+    for k, v in PARAMS.items():
+        c.set(k, v)
+    c.set("exact_restore", False)
+    c.initialize()
+    names = ("binding_displacement", "binding_reaction_lateral", "turn_radius")
+
+    def continuation(k0):
+        out = []
+        for k in range(k0, k0 + 6):
+            c.set("binding_force_normal", load(k))
+            c.step(c.time, H)
+            out.append([c.get(n) for n in names])
+        return np.array(out)
+
+    continuation(0)
+    saved = c.get_state()
+    first = continuation(6)
+    c.set_state(saved)
+    again = continuation(6)
+    scale = np.max(np.abs(first), axis=0)
+    assert np.all(np.abs(again - first) <= 1e-4 * scale), np.max(np.abs(again - first) / scale, axis=0)
+
+
 def test_components_check_their_parameters():
     c = SledgeComponent()
     c.set("mass", 5.0)                                # lighter than its two skis
