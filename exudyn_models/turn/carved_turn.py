@@ -47,6 +47,7 @@ from ..ski import Ski
 from ..snow import ScaledSnow, ShearLimit, SnowLaw
 from ..solvers import ConvergenceError, NoTurnRadiusError, SeedBVP, solve_static
 from .conditioning import Conditioning, conditioning
+from .knobs import MASS, SLOPE_DEG, SPEED, TRAVERSE_DEG
 
 
 # rigid cross-sections (Eq. 5.7): with Exudyn's unit penalty the ski softens in torsion as the mesh
@@ -59,7 +60,9 @@ class TurnConditions:
     """The skiing situation: mass [kg], speed [m/s], slope and traverse angle [rad].
 
     ``traverse`` is beta, the angle between the ski's direction and the
-    horizontal (0 to pi along a turn); None means schussing.
+    horizontal (0 to pi along a turn); None means schussing.  The valid ranges
+    are the declarations of :mod:`.knobs` (``MASS``, ``SPEED``, ``SLOPE_DEG``,
+    ``TRAVERSE_DEG``).
     """
 
     mass: float
@@ -68,24 +71,18 @@ class TurnConditions:
     traverse: float | None
 
     def __post_init__(self):
-        check_radians(self.slope, "slope", lower=0.0, upper=math.pi / 2)
+        check_radians(self.slope, "slope", lower=math.radians(SLOPE_DEG.lower), upper=math.radians(SLOPE_DEG.upper))
         if self.traverse is not None:
-            check_radians(self.traverse, "traverse angle", lower=0.0, upper=math.pi)
-        if not (self.mass > 0 and math.isfinite(self.mass)):
-            raise ValueError(f"mass must be > 0 kg, got {self.mass}")
-        if not (self.speed >= 0 and math.isfinite(self.speed)):
-            raise ValueError(f"speed must be >= 0 m/s, got {self.speed}")
-        if not 0 <= self.slope < math.pi / 2:
-            raise ValueError(f"slope must lie in [0, 90) deg, got {math.degrees(self.slope):.3g} deg")
-        if self.traverse is not None and not 0 <= self.traverse <= math.pi:
-            raise ValueError(f"traverse angle must lie in [0, 180] deg, got {math.degrees(self.traverse):.3g} deg")
+            check_radians(self.traverse, "traverse angle", lower=math.radians(TRAVERSE_DEG.lower),
+                          upper=math.radians(TRAVERSE_DEG.upper))
+        MASS.validate(self.mass, owner="carved turn")
+        SPEED.validate(self.speed, owner="carved turn")
 
     @classmethod
     def from_degrees(cls, mass: float, speed: float, slope_deg: float, traverse_deg: float | None):
-        if not 0 <= slope_deg < 90:
-            raise ValueError(f"slope must lie in [0, 90) deg, got {slope_deg:.4g} deg")
-        if traverse_deg is not None and not 0 <= traverse_deg <= 180:
-            raise ValueError(f"traverse angle must lie in [0, 180] deg, got {traverse_deg:.4g} deg")
+        slope_deg = SLOPE_DEG.validate(slope_deg, owner="carved turn")
+        if traverse_deg is not None:
+            traverse_deg = TRAVERSE_DEG.validate(traverse_deg, owner="carved turn")
         return cls(mass, speed, math.radians(slope_deg),
                    None if traverse_deg is None else math.radians(traverse_deg))
 

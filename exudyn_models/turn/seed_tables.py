@@ -18,10 +18,11 @@ from analysis.howe import turn_radius_hard, turn_radius_soft
 from ..ski import preset
 from ..snow import SOFT_SNOW, ElasticSnow
 from .carved_turn import CarvedTurnSolver, TurnConditions
+from .knobs import MASS as MASS_KNOB, SLOPE_DEG as SLOPE_KNOB
 
 MODEL_NAMES = {"exudyn": "exudyn", "seed": "thesis's linear-beam"}   # 'seed': Mössner's linear theory
 
-MASS, SLOPE_DEG, K = 80.0, 20.0, SOFT_SNOW       # kg, deg, N/m^3 (Sec. 5.3)
+MASS, SLOPE_DEG, K = MASS_KNOB.default, SLOPE_KNOB.default, SOFT_SNOW   # kg, deg, N/m^3 (Sec. 5.3)
 
 
 @dataclass

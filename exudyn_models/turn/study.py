@@ -6,7 +6,9 @@ in a skiing situation.  Design parameters: the ski (preset), its sidecut radius
 factors, camber and binding position (skis A and B), the snow (``snow_law``, one
 of the registered laws without memory, and a ``snow_<constant>`` parameter per
 constant those laws declare: ``snow_k`` is the hardness k of Eq. 5.6) and its
-ultimate shear pressure, speed, mass, slope and traverse angle.  A point
+ultimate shear pressure, speed, mass, slope and traverse angle (0: schussing;
+these conditions, the mesh and their ranges are the declarations of
+:mod:`.knobs`, which ``skisnow turn`` reads too).  A point
 whose turn has no carved solution, or does not converge, is returned with
 ``converged = False`` and the reason.
 
@@ -33,6 +35,7 @@ from ..ski.presets import RECONSTRUCTION, tab_5_1_ski
 from ..snow import LAWS, ElasticSnow, ShearLimit, law_class, snow_law
 from ..solvers import ConvergenceError
 from .carved_turn import CarvedTurnSolver, TurnConditions
+from .knobs import ELEMENTS, MASS, SHEAR_LIMIT, SLOPE_DEG, SPEED, TRAVERSE_DEG
 
 
 @lru_cache(maxsize=16)
@@ -73,8 +76,9 @@ def evaluate(point: dict) -> dict:
                float(point["binding_shift"]), float(point["EI_scale"]), float(point["GJ_scale"]))
     solver = _solver(ski_key, snow_key(point), float(point["shear_limit"]), point["model"],
                      int(point["elements"]), point.get("refine", "yes") == "yes")
+    traverse = float(point["traverse_deg"])
     conditions = TurnConditions.from_degrees(point["mass"], point["speed"], point["slope_deg"],
-                                             point["traverse_deg"])
+                                             None if traverse == 0 else traverse)
     try:
         turn = solver.solve(conditions)
     except (NoCarvedTurnError, ConvergenceError) as exc:
@@ -136,20 +140,17 @@ def parameters() -> tuple[StudyParameter, ...]:
 
 BEFORE_SNOW = (
     StudyParameter("ski", "A", kind="choice", choices=tuple(sorted(PRESETS)), description="ski preset"),
-    StudyParameter("speed", 9.0, "m/s", 0.0, 40.0),
-    StudyParameter("mass", 80.0, "kg", 1.0, 300.0),
-    StudyParameter("slope_deg", 20.0, "deg", 0.0, 60.0),
-    StudyParameter("traverse_deg", 90.0, "deg", 1.0, 180.0, description="beta (Sec. 5.2)"),
+    SPEED, MASS, SLOPE_DEG, TRAVERSE_DEG,
 )
 AFTER_SNOW = (
-    StudyParameter("shear_limit", 200e3, "Pa", 1e3, 2e6, description="ultimate shear pressure (6.5)"),
+    SHEAR_LIMIT,
     StudyParameter("sidecut_radius", 0.0, "m", 0.0, 100.0, description="0: the preset's own"),
     StudyParameter("EI_scale", 1.0, "", 0.05, 20.0),
     StudyParameter("GJ_scale", 1.0, "", 0.05, 20.0),
     StudyParameter("camber", -1.0, "m", -1.0, 0.02, description="camber height; -1: the preset's own"),
     StudyParameter("binding_shift", 0.0, "m", -0.2, 0.2, description="binding moved forward (+)"),
     StudyParameter("model", "exudyn", kind="choice", choices=("exudyn", "seed")),
-    StudyParameter("elements", 32, "", 8, 128, kind="int", description="first mesh (exudyn model)"),
+    ELEMENTS,
     StudyParameter("refine", "yes", kind="choice", choices=("yes", "no"),
                    description="double the mesh until r, Mx, phi change <= 0.5 %"),
 )

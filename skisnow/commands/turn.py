@@ -9,7 +9,10 @@ import time
 from pathlib import Path
 
 from ..output import check_claim, check_file, check_folder, claim_outputs, output_folder
+from exudyn_models.turn.knobs import ELEMENTS, MASS, SHEAR_LIMIT, SLOPE_DEG, SPEED, TRAVERSE_DEG
+
 from . import add_parents_argument, say
+from .knob_options import add_knob_argument, check_knob_argument
 from .snow_options import add_snow_arguments, snow_from_arguments
 
 
@@ -20,23 +23,18 @@ def register(subparsers) -> None:
                     "Tab. 5.2/5.3 row and write the pressure map, edge pressure, projected edge and "
                     "contact area (Fig. 5.8-5.13).")
     p.add_argument("--ski", default="A", help="preset (A, B, 4.1-V, ...) or a ski CSV with the ski_load columns")
-    p.add_argument("--speed", type=float, default=9.0, help="speed v [m/s] (default 9)")
-    p.add_argument("--traverse", type=float, default=90.0,
-                   help="traverse angle beta [deg] between ski and the horizontal, 0 < beta <= 180; "
-                        "0 means schussing (default 90)")
-    p.add_argument("--slope", type=float, default=20.0, help="slope inclination alpha [deg] (default 20)")
-    p.add_argument("--mass", type=float, default=80.0, help="skier mass with equipment [kg] (default 80)")
+    add_knob_argument(p, SPEED)
+    add_knob_argument(p, TRAVERSE_DEG, "--traverse")
+    add_knob_argument(p, SLOPE_DEG, "--slope")
+    add_knob_argument(p, MASS)
     add_snow_arguments(p, memoryless=True, law_help="snow law (the quasi-static turn loads the snow once: "
                                                     "laws without memory)")
     p.add_argument("--snow-law", help="a snow-law JSON file (e.g. from 'skisnow material snowtest --law-json'); "
                                       "replaces --snow and --snow-<constant>")
-    p.add_argument("--shear-limit", type=float, default=None,
-                   help="ultimate shear pressure of the snow [Pa] (abstract 6.5: 50e3 to 400e3)")
+    add_knob_argument(p, SHEAR_LIMIT, "--shear-limit", default=None, note="not checked")
     p.add_argument("--model", choices=("exudyn", "seed"), default="exudyn",
                    help="exudyn: geometrically exact ANCF beam (default); 'seed': the thesis's model (Mössner), linear beam theory")
-    p.add_argument("--elements", type=int, default=32,
-                   help="beam elements of the first mesh (exudyn model); the mesh is doubled until r, Mx and "
-                        "phi change by at most 0.5 %% (default 32)")
+    add_knob_argument(p, ELEMENTS)
     p.add_argument("--no-refine", action="store_true",
                    help="solve on --elements only (no doubling; the discretization error is not estimated)")
     p.add_argument("--json", action="store_true", help="print one JSON object on stdout instead of the table row")
@@ -73,20 +71,14 @@ def _ski(spec: str):
 FIGURES = ["pressure_map.png", "edge_pressure.png", "projected_edge.png", "contact_area.png"]
 
 
-def _range(option: str, value: float, low: float, high: float, unit: str, hint: str = "") -> None:
-    if not (math.isfinite(value) and low <= value <= high):
-        raise ValueError(f"{option} must lie in [{low:g}, {high:g}] {unit}, got {value:g}{hint}")
-
-
 def _check_arguments(args) -> None:
-    """Every option's range and the output folder, before the solve."""
-    if not (math.isfinite(args.speed) and args.speed > 0):
-        raise ValueError(f"--speed must be > 0 m/s (a carved turn needs speed; the turns of the thesis "
-                         f"(Mössner), Tab. 5.2-5.4, run at 9 and 10 m/s), got {args.speed:g}")
-    _range("--speed", args.speed, 0.0, 70.0, "m/s",
-           f" (in km/h? {args.speed:g} km/h = {args.speed / 3.6:.3g} m/s)" if args.speed / 3.6 <= 70 else "")
-    _range("--mass", args.mass, 5.0, 500.0, "kg", " (in grams? give kilograms)" if args.mass > 500 else "")
-    _range("--slope", args.slope, 0.0, 80.0, "deg")
+    """Every option's declared range and the output folder, before the solve."""
+    kmh = args.speed / 3.6
+    check_knob_argument(SPEED, args.speed, "--speed",
+                        f" (in km/h? {args.speed:g} km/h = {kmh:.3g} m/s)" if SPEED.check(kmh) is None else "")
+    check_knob_argument(MASS, args.mass, "--mass", " (in grams? give kilograms)" if args.mass > MASS.upper else "")
+    check_knob_argument(SLOPE_DEG, args.slope_deg, "--slope")
+    check_knob_argument(TRAVERSE_DEG, args.traverse_deg, "--traverse")
     if not args.snow_law:
         snow_from_arguments(args)             # the constants' declared ranges, before the solve
     else:
@@ -94,11 +86,9 @@ def _check_arguments(args) -> None:
                  if getattr(args, f"snow_{c}") is not None]
         if given:
             raise ValueError(f"--snow-law {args.snow_law} replaces {', '.join(given)}: give one or the other")
-    if args.shear_limit is not None and not (math.isfinite(args.shear_limit) and args.shear_limit > 0):
-        raise ValueError(f"--shear-limit must be > 0 Pa (the shear tests of the thesis (Mössner): 50e3 to 400e3 Pa), "
-                         f"got {args.shear_limit:g}")
-    if args.elements < 1:
-        raise ValueError(f"--elements must be >= 1, got {args.elements}")
+    if args.shear_limit is not None:
+        check_knob_argument(SHEAR_LIMIT, args.shear_limit, "--shear-limit", default=None)
+    check_knob_argument(ELEMENTS, args.elements, "--elements")
     if not args.no_plots:
         folder = check_folder(args.output or Path("skisnow-output") / "turn", "--output",
                               parents=args.parents or not args.output)
@@ -108,10 +98,8 @@ def _check_arguments(args) -> None:
 def _conditions(args):
     from exudyn_models.turn import TurnConditions
 
-    if not 0 <= args.traverse <= 180:
-        raise ValueError(f"--traverse must lie in [0, 180] deg (0: schussing), got {args.traverse}")
-    traverse = None if args.traverse == 0 else args.traverse
-    return TurnConditions.from_degrees(args.mass, args.speed, args.slope, traverse)
+    traverse = None if args.traverse_deg == 0 else args.traverse_deg
+    return TurnConditions.from_degrees(args.mass, args.speed, args.slope_deg, traverse)
 
 
 def run_turn(args) -> int:

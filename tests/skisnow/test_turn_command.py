@@ -55,7 +55,7 @@ def test_schuss_and_the_ski_csv(capsys, tmp_path):
     (["--snow-k", "-5"], "k must be a positive"),
     (["--snow", "nonlinear", "--snow-k", "1e7"], "--snow-k: the nonlinear law has no constant k"),
     (["--snow-law", "law.json", "--snow-k", "1e7"], "--snow-law law.json replaces --snow-k"),
-    (["--traverse", "-10"], "--traverse must lie in"),
+    (["--traverse", "-10"], "--traverse: the traverse angle beta must lie in [0, 180] deg"),
     (["--ski", "Q"], "unknown ski preset 'Q'"),
 ])
 def test_bad_input_is_one_line_and_exit_2(capsys, args, words):

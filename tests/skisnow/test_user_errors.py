@@ -229,12 +229,12 @@ def test_semicolon_separated_csv_gets_a_hint(tmp_path, capsys):
 # -- options ----------------------------------------------------------------------------------------
 
 @pytest.mark.parametrize("args, words", [
-    (["--speed", "0"], "--speed must be > 0 m/s"),
+    (["--speed", "0"], "--speed: the speed v must lie in (0, 70] m/s"),
     (["--speed", "120"], "120 km/h = 33.3 m/s"),
     (["--mass", "80000"], "in grams?"),
     (["--snow-k", "-6e6"], "k must be a positive number of N/m^3"),
     (["--snow-k=-6e6"], "got -6e+06"),
-    (["--shear-limit", "-1.5E5"], "--shear-limit must be > 0 Pa"),
+    (["--shear-limit", "-1.5E5"], "--shear-limit: the ultimate shear pressure must be a positive number of Pa"),
 ])
 def test_turn_options_out_of_range(capsys, no_solve, args, words):
     assert main(["turn", "--no-plots", *args]) == 2

@@ -135,10 +135,10 @@ def test_no_carved_solution_is_reported_not_returned(solver):
         solver.solve(TurnConditions.from_degrees(80, 15, 20, 135))
 
 
-@pytest.mark.parametrize("args, words", [((80, -1, 20, 90), "speed must be >= 0"),
-                                         ((80, 9, 95, 90), "slope must lie in"),
-                                         ((80, 9, 20, 200), "traverse angle must lie in"),
-                                         ((0, 9, 20, 90), "mass must be > 0")])
+@pytest.mark.parametrize("args, words", [((80, -1, 20, 90), r"speed must lie in \(0, 70\] m/s, got -1"),
+                                         ((80, 9, 95, 90), r"slope_deg must lie in \[0, 80\] deg, got 95"),
+                                         ((80, 9, 20, 200), r"traverse_deg must lie in \[0, 180\] deg"),
+                                         ((0, 9, 20, 90), r"carved turn: mass must lie in \[5, 500\] kg")])
 def test_bad_conditions_are_named(args, words):
     with pytest.raises(ValueError, match=words):
         TurnConditions.from_degrees(*args)

@@ -59,3 +59,11 @@ def test_skisnow_sweep_runs_the_carved_turn(tmp_path, capsys):
     assert main(["sweep", str(spec), "--workers", "0", "--out", str(tmp_path / "out"), "--quiet"]) == 0
     assert "3 points: 3 ok, 0 failed" in capsys.readouterr().out
     assert (tmp_path / "out" / "results.csv").is_file()
+
+
+def test_traverse_0_is_schussing_as_on_the_command_line():
+    out = evaluate(point(traverse_deg=0.0))
+    from exudyn_models.beam import G
+    normal = 80.0 * G * math.cos(math.radians(20.0))      # N = m g cos(alpha), Eq. 5.10; 737 N in Sec. 5.3
+    assert out["converged"] and out["r"] == math.inf and out["phi_deg"] == 0.0
+    assert out["Fz"] == pytest.approx(normal, rel=1e-9)
