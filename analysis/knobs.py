@@ -125,6 +125,15 @@ class Knob:
         """The same knob under another name (e.g. ``snow_k`` for a law's ``k``), other fields as given."""
         return dataclasses.replace(self, name=name, **changes)
 
+    def in_degrees(self, **changes) -> "Knob":
+        """This angle [rad] at the user's edge: ``<name>_deg`` in deg, default and bounds converted
+        (other fields as given, e.g. another ``default``)."""
+        if self.unit != "rad":
+            raise ValueError(f"parameter '{self.name}': only an angle in rad has degrees, its unit is '{self.unit}'")
+        deg = {key: None if value is None else math.degrees(value)
+               for key, value in (("default", self.default), ("lower", self.lower), ("upper", self.upper))}
+        return dataclasses.replace(self, name=f"{self.name}_deg", unit="deg", **{**deg, **changes})
+
     def table_cells(self) -> list[str]:
         """name, unit, default, valid values, meaning, reference: a row of a documentation table."""
         default = f"{self.default:g}" if isinstance(self.default, (int, float)) else f"{self.default}"

@@ -39,7 +39,8 @@ class FmuSpec:
 CATALOG: dict[str, FmuSpec] = {spec.name: spec for spec in (
     FmuSpec("mass_spring", "fmu_wrappers.mass_spring:MassSpringComponent", "SkisnowMassSpring",
             runtime=("numpy", "exudyn")),
-    FmuSpec("skier", "fmu_wrappers.skier:SkierComponent", "SkisnowSkier"),
+    FmuSpec("skier", "fmu_wrappers.skier:SkierComponent", "SkisnowSkier",
+            packages=("fmu_wrappers", "analysis")),     # analysis.knobs: the declarations (skier_knobs.py)
     FmuSpec("ski", "fmu_wrappers.ski:SkiComponent", "SkisnowSki",
             packages=("fmu_wrappers", "exudyn_models", "analysis"), runtime=("numpy", "scipy", "exudyn")),
     FmuSpec("sledge", "fmu_wrappers.sledge:SledgeComponent", "SkisnowSledge",

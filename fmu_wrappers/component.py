@@ -98,6 +98,22 @@ def knob_parameter(knob, name: str | None = None, tunable: bool = False) -> Vari
     return parameter(name or knob.name, knob.default, fmi_unit(knob.unit), f"{knob.description}{reference}", tunable)
 
 
+def knob_problem(knob, value) -> str | None:
+    """'<name> must <requirement>, got <value> (<reference>)' when ``value`` is outside the knob's
+    declared range, else None: the words of a component's ComponentError or StepRejected."""
+    if knob.check(value) is None:
+        return None
+    return f"{knob.name} must {knob.requirement()}, got {value!r}" + (f" ({knob.reference})" if knob.reference else "")
+
+
+def knob_input(knob, name: str | None = None) -> Variable:
+    """The input of a model's declared knob, as :func:`knob_parameter`: its default is the start value."""
+    from .units import fmi_unit
+
+    reference = f" ({knob.reference})" if knob.reference else ""
+    return input_(name or knob.name, knob.default, fmi_unit(knob.unit), f"{knob.description}{reference}")
+
+
 def input_(name, start, unit=DIMENSIONLESS, description="") -> Variable:
     return Variable(name, "input", start, unit, description)
 

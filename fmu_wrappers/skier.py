@@ -46,7 +46,9 @@ import math
 
 import numpy as np
 
-from .component import Component, ComponentError, StepRejected, input_, output, parameter
+from .component import (Component, ComponentError, StepRejected, input_, knob_input, knob_parameter, knob_problem,
+                        output, parameter)
+from .skier_knobs import MAX_INTERNAL_STEP, PARAMETERS, SPEED, TUNABLE, TURN_RADIUS
 
 
 def load_demand(v: float, r: float, beta: float, alpha: float, g: float) -> tuple[float, float]:
@@ -63,20 +65,12 @@ class SkierComponent(Component):
     default_step = 1e-3
     default_stop_time = 2.0
     variables = (
-        parameter("mass", 75.0, "kg", "skier with equipment, m"),
-        parameter("slope_angle", 0.0, "rad", "slope inclination alpha"),
-        parameter("gravity", 9.81, "m/s2", "g"),
-        parameter("leg_stiffness", 3.0e4, "N/m", "leg spring k", tunable=True),
-        parameter("leg_damping", 1.5e3, "N.s/m", "leg damping c", tunable=True),
-        parameter("lean_time_constant", 0.2, "s", "tau: how fast the lean follows the equilibrium lean"),
-        parameter("angulation", 0.0, "rad", "gamma: edge angle minus lean (Mössner, Sec. 4.2.3)", tunable=True),
-        parameter("edge_lever", 0.035, "m", "distance from the binding axis to the loaded edge"),
-        parameter("initial_track_angle", 0.0, "rad", "beta at the start time"),
+        *(knob_parameter(knob, tunable=knob in TUNABLE) for knob in PARAMETERS[:-1]),
         parameter("start_in_equilibrium", True, description="start with the equilibrium lean and a "
                   "statically compressed leg (else upright with an unloaded leg)"),
-        parameter("max_internal_step", 1e-3, "s", "largest RK4 step"),
-        input_("speed", 10.0, "m/s", "v"),
-        input_("turn_radius", 15.0, "m", "r (> 0)"),
+        knob_parameter(MAX_INTERNAL_STEP),
+        knob_input(SPEED),
+        knob_input(TURN_RADIUS),
         input_("binding_displacement", 0.0, "m", "w: binding motion along the load axis, into the snow"),
         input_("binding_velocity", 0.0, "m/s", "w'"),
         output("binding_force", 0.0, "N", "F = k (u - w) + c (u' - w'): the load on the binding"),
@@ -126,16 +120,10 @@ class SkierComponent(Component):
     # -- Component hooks ----------------------------------------------------------------
     def _build(self) -> None:
         p = self.values
-        checks = [("mass", p["mass"] > 0, "> 0 kg"), ("gravity", p["gravity"] > 0, "> 0 m/s^2"),
-                  ("leg_stiffness", p["leg_stiffness"] > 0, "> 0 N/m"),
-                  ("leg_damping", p["leg_damping"] >= 0, ">= 0 N s/m"),
-                  ("lean_time_constant", p["lean_time_constant"] > 0, "> 0 s"),
-                  ("slope_angle", abs(p["slope_angle"]) < math.pi / 2, "between -90 and 90 deg"),
-                  ("edge_lever", p["edge_lever"] >= 0, ">= 0 m"),
-                  ("max_internal_step", p["max_internal_step"] > 0, "> 0 s")]
-        for name, ok, rule in checks:
-            if not ok:
-                raise ComponentError(f"{self.model_name}: parameter {name} must be {rule}, got {p[name]!r}")
+        for knob in PARAMETERS:
+            problem = knob_problem(knob, p[knob.name])
+            if problem:
+                raise ComponentError(f"{self.model_name}: parameter {problem}")
         self._check_step_inputs()
         beta = p["initial_track_angle"]
         _, _, w, w_t = self._inputs()
@@ -146,15 +134,11 @@ class SkierComponent(Component):
             self.y = np.array([w, w_t, 0.0, beta, 0.0, 0.0])
 
     def _check_step_inputs(self) -> None:
-        v, r, _, _ = self._inputs()
-        if not r > 0:
-            raise StepRejected(f"{self.model_name}: input turn_radius must be > 0 m, got {r!r}")
-        if v < 0:
-            raise StepRejected(f"{self.model_name}: input speed must be >= 0 m/s, got {v!r}")
         p = self.values
-        if not (p["leg_stiffness"] > 0 and p["leg_damping"] >= 0):
-            raise StepRejected(f"{self.model_name}: tunable leg_stiffness must be > 0 and leg_damping >= 0, "
-                               f"got {p['leg_stiffness']!r} N/m and {p['leg_damping']!r} N s/m")
+        for kind, knob in [("input", SPEED), ("input", TURN_RADIUS)] + [("tunable", k) for k in TUNABLE]:
+            problem = knob_problem(knob, p[knob.name])
+            if problem:
+                raise StepRejected(f"{self.model_name}: {kind} {problem}")
 
     def _advance(self, dt: float) -> None:
         self._check_step_inputs()

@@ -40,8 +40,9 @@ def check_unit(unit: str) -> str:
 
 
 def fmi_unit(unit: str) -> str:
-    """The FMU's name of an SI unit as the models write it ('N/m^3' -> 'N/m3', '' -> '1')."""
-    return check_unit(unit.replace("^", "") or DIMENSIONLESS)
+    """The FMU's name of an SI unit as the models write it ('N/m^3' -> 'N/m3', 'N s/m' -> 'N.s/m',
+    '' -> '1')."""
+    return check_unit(unit.replace("^", "").replace(" ", ".") or DIMENSIONLESS)
 
 
 def unit_definitions(used: list[str]) -> Element:

@@ -15,7 +15,15 @@ import sys
 import tempfile
 from pathlib import Path
 
+from exudyn_models.turn.knobs import SLOPE_DEG as TURN_SLOPE_DEG
+from fmu_wrappers import skier_knobs as SKIER
+
 from . import add_parents_argument
+from .knob_options import add_knob_argument, check_knob_argument
+
+# the skier's angles at the command line in degrees; the slope of the thesis's turns (Sec. 5.3) by default
+SLOPE_DEG = SKIER.SLOPE_ANGLE.in_degrees(default=TURN_SLOPE_DEG.default)
+ANGULATION_DEG = SKIER.ANGULATION.in_degrees()
 
 SUMMARY = "cosim-summary.json"
 DEFAULT_COSIM_OUT = "skisnow-output/cosim"
@@ -55,11 +63,11 @@ def register(subparsers) -> None:
     cosim.add_argument("--acceleration", choices=["none", "iqn-ils"], default="none",
                        help="how iterated sweeps update the coupling values: none (the latest outputs) or "
                             "iqn-ils (interface quasi-Newton; for stiff couplings at larger --step)")
-    cosim.add_argument("--speed", type=float, default=10.0, help="skier speed [m/s]")
-    cosim.add_argument("--turn-radius", type=float, default=15.0, help="turn radius [m]")
-    cosim.add_argument("--slope-deg", type=float, default=20.0, help="slope inclination [deg]")
-    cosim.add_argument("--mass", type=float, default=75.0, help="skier mass with equipment [kg]")
-    cosim.add_argument("--angulation-deg", type=float, default=0.0, help="edge angle minus lean [deg]")
+    add_knob_argument(cosim, SKIER.SPEED, note="0 needs --stop-time")
+    add_knob_argument(cosim, SKIER.TURN_RADIUS)
+    add_knob_argument(cosim, SLOPE_DEG, "--slope-deg")
+    add_knob_argument(cosim, SKIER.MASS)
+    add_knob_argument(cosim, ANGULATION_DEG, "--angulation-deg")
     cosim.add_argument("--study", action="store_true",
                        help="also run the master's convergence study on the two-mass oscillator")
     cosim.add_argument("--out", default=DEFAULT_COSIM_OUT, help=f"output folder (default {DEFAULT_COSIM_OUT})")
@@ -122,14 +130,16 @@ def run_cosim(args) -> int:
     from fmu_wrappers.master import MasterError
     from fmu_wrappers.turn import plot_turn, run_turn
 
-    for name in ("step", "speed", "turn_radius", "mass"):
-        _check_positive(name.replace("_", "-"), getattr(args, name))
+    _check_positive("step", args.step)
+    for knob, flag in ((SKIER.SPEED, "--speed"), (SKIER.TURN_RADIUS, "--turn-radius"),
+                       (SLOPE_DEG, "--slope-deg"), (SKIER.MASS, "--mass"), (ANGULATION_DEG, "--angulation-deg")):
+        check_knob_argument(knob, getattr(args, knob.name), flag)
     if args.stop_time is not None:
         _check_positive("stop-time", args.stop_time)
+    elif args.speed == 0:
+        raise ValueError("--speed 0: the skier does not move, so half a turn never ends; give --stop-time")
     if args.iterations < 0:
         raise ValueError(f"--iterations must be >= 0, got {args.iterations}")
-    if not -89.0 < args.slope_deg < 89.0:
-        raise ValueError(f"--slope-deg must lie between -89 and 89, got {args.slope_deg}")
     for flag, path in (("--ski", args.ski), ("--skier", args.skier)):
         if path and not Path(path).is_file():
             raise FileNotFoundError(f"{flag}: no such FMU file: {path}")
@@ -148,7 +158,7 @@ def run_cosim(args) -> int:
                            extrapolation=args.extrapolation, iterations=args.iterations,
                            acceleration=args.acceleration, speed=args.speed,
                            turn_radius=args.turn_radius,
-                           skier_parameters=dict(mass=args.mass, slope_angle=math.radians(args.slope_deg),
+                           skier_parameters=dict(mass=args.mass, slope_angle=math.radians(args.slope_angle_deg),
                                                  angulation=math.radians(args.angulation_deg)),
                            progress=_progress)
         except MasterError as exc:

@@ -38,3 +38,14 @@ def test_a_study_parameter_is_a_knob():
     swept = k.renamed("snow_k")
     assert (swept.name, swept.default, swept.unit, swept.closed) == ("snow_k", 1.0, "N/m^3", "right")
     assert k.label == "snow hardness" and Knob("x", 0.0, description="plain words").label == ""
+
+
+def test_an_angle_in_degrees_at_the_users_edge():
+    angle = Knob("slope_angle", math.radians(20.0), "rad", -math.pi / 2, math.pi / 2, closed="neither",
+                 reference="Mössner, Eq. 4.1")
+    deg = angle.in_degrees()
+    assert (deg.name, deg.unit, deg.lower, deg.upper, deg.closed) == ("slope_angle_deg", "deg", -90.0, 90.0, "neither")
+    assert deg.default == pytest.approx(20.0) and deg.reference == angle.reference
+    assert deg.check(90.0) and not deg.check(89.9) and angle.in_degrees(default=0.0).default == 0.0
+    with pytest.raises(ValueError, match="only an angle in rad has degrees"):
+        Knob("mass", 80.0, "kg").in_degrees()

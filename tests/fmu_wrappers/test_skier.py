@@ -95,14 +95,14 @@ def test_angulation_splits_the_binding_load():
 
 
 def test_errors():
-    with pytest.raises(ComponentError, match="lean_time_constant must be > 0 s"):
+    with pytest.raises(ComponentError, match="parameter lean_time_constant must be a positive number of s, got 0.0"):
         skier(lean_time_constant=0.0).initialize()
-    with pytest.raises(ComponentError, match="slope_angle must be between -90 and 90 deg"):
+    with pytest.raises(ComponentError, match=r"parameter slope_angle must lie in \(-1.5708, 1.5708\) rad, got 2.0 \(Mössner, Eq. 4.1\)"):
         skier(slope_angle=2.0).initialize()
     c = skier()
     c.initialize()
     c.set("turn_radius", 0.0)
-    with pytest.raises(StepRejected, match="turn_radius must be > 0 m"):
+    with pytest.raises(StepRejected, match="input turn_radius must be a positive number of m, got 0.0"):
         c.step(0.0, 1e-3)
     c.set("turn_radius", 15.0)
     c.step(0.0, 1e-3)
