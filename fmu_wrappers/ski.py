@@ -29,12 +29,41 @@ from __future__ import annotations
 import math
 from pathlib import Path
 
+from analysis.knobs import Knob
 from exudyn_models.snow import ElasticSnow, all_constants, law_class, law_names, laws_with
+from exudyn_models.turn.knobs import SHEAR_LIMIT
 
-from .component import ComponentError, DeclaredVariables, StepRejected, input_, knob_parameter, output, parameter
+from .component import (ComponentError, DeclaredVariables, StepRejected, input_, knob_parameter, knob_problem,
+                        output, parameter)
 from .exudyn_component import ExudynComponent, ExudynSystem
 
 STRAIGHT = 1.0e4      # m: the turn radius reported for a ski that does not carve a circle
+
+# the shared parameters with a physical meaning (ski and sledge FMUs), each declared once
+P_ULT = SHEAR_LIMIT.renamed("p_ult", default=100e3, closed="both",
+                            description="ultimate shear pressure: of the snow wall; 0: no wall")
+FRICTION = Knob("friction", 0.05, "", 0.0, None, description="coefficient of snow friction mu",
+                reference="Mössner, Eq. 2.1")
+ELEMENTS = Knob("elements", 16, "", 4, 200, kind="int", description="ANCF beam elements of a ski")
+SPECTRAL_RADIUS = Knob("spectral_radius", 0.5, "", 0.0, 1.0, description="generalized-alpha spectral radius")
+SHARED_KNOBS = (P_ULT, FRICTION, ELEMENTS, SPECTRAL_RADIUS)
+
+# the ski FMU's own
+SPEED = Knob("speed", 10.0, "m/s", 0.0, None, description="speed along the track")
+SLOPE_ANGLE = Knob("slope_angle", 0.0, "rad", 0.0, math.pi / 2, closed="left", description="slope inclination alpha")
+INITIAL_EDGE_ANGLE = Knob("initial_edge_angle", math.radians(20.0), "rad", 0.0, math.pi / 2, closed="neither",
+                          description="edge angle at the start (> 0: left edge, the turn goes to the left)")
+INITIAL_NORMAL_FORCE = Knob("initial_normal_force", 800.0, "N", 0.0, None,
+                            description="normal binding force of the static start")
+SKI_KNOBS = (SPEED, SLOPE_ANGLE, INITIAL_EDGE_ANGLE, INITIAL_NORMAL_FORCE)
+
+
+def knobs_table() -> str:
+    """The Markdown table of the declared parameters of the ski FMU (the shared ones are the sledge's
+    too); docs/fmu.md holds it, a test checks the two agree."""
+    rows = ["| parameter | unit | default | valid | meaning | reference |", "|---|---|---|---|---|---|"]
+    rows += ["| " + " | ".join(knob.table_cells()) + " |" for knob in SHARED_KNOBS + SKI_KNOBS]
+    return "\n".join(rows)
 
 
 def snow_law_parameters():
@@ -58,11 +87,11 @@ def snow_parameters():
                   "4.1-V/B/A/H of Tab. 4.1); ignored when ski_file is given"),
         parameter("ski_file", "", description="CSV ski table (columns of docs/ski.md); empty: use the preset"),
         *snow_law_parameters(),
-        parameter("p_ult", 100e3, "Pa", "ultimate shear pressure of the snow wall (abstract 6.5); 0: no wall"),
-        parameter("friction", 0.05, description="coefficient of snow friction mu"),
-        parameter("elements", 16, description="ANCF beam elements of a ski"),
+        knob_parameter(P_ULT),
+        knob_parameter(FRICTION),
+        knob_parameter(ELEMENTS),
         parameter("max_internal_step", 2e-3, "s", "largest internal time step of Exudyn's generalized-alpha"),
-        parameter("spectral_radius", 0.5, description="generalized-alpha spectral radius"),
+        knob_parameter(SPECTRAL_RADIUS),
         parameter("max_communication_step", 0.0, "s", "longer communication steps are discarded; 0 = no limit"),
     )
 
@@ -99,19 +128,18 @@ def build_snow(values: dict, name: str):
         snow = cls.from_constants(**constants)
     except ValueError as exc:
         raise ComponentError(f"{name}: snow law parameters: {exc}") from None
+    check_knobs(SHARED_KNOBS, values, name)
     mu, p_ult = float(values["friction"]), float(values["p_ult"])
-    if mu < 0:
-        raise ComponentError(f"{name}: parameter friction must be >= 0, got {mu!r}")
-    if p_ult < 0:
-        raise ComponentError(f"{name}: parameter p_ult must be >= 0 Pa (0: no snow wall), got {p_ult!r}")
-    elements = int(values["elements"])
-    if not 4 <= elements <= 200:
-        raise ComponentError(f"{name}: parameter elements must lie in [4, 200], got {elements}")
-    rho = float(values["spectral_radius"])
-    if not 0.0 <= rho <= 1.0:
-        raise ComponentError(f"{name}: parameter spectral_radius must lie in [0, 1], got {rho!r}")
     return (ski, snow, CoulombFriction(mu) if mu > 0 else None,
             SideGuidance(p_ult) if p_ult > 0 else None)
+
+
+def check_knobs(knobs, values: dict, name: str) -> None:
+    """ComponentError naming the first parameter of ``knobs`` outside its declared range."""
+    for knob in knobs:
+        problem = knob_problem(knob, values[knob.name])
+        if problem:
+            raise ComponentError(f"{name}: parameter {problem}")
 
 
 def solver_settings_for(values: dict):
@@ -151,12 +179,11 @@ SKI_VARIABLES = (
               "(binding sink in, reactions out)"),
     parameter("edge_control", "angle", description="'angle' (input edge_angle prescribed at the binding) or "
               "'torque' (input edging_torque, the ski rolls freely)"),
-    parameter("speed", 10.0, "m/s", "speed along the track", tunable=True),
-    parameter("slope_angle", 0.0, "rad", "slope inclination alpha"),
+    knob_parameter(SPEED, tunable=True),
+    knob_parameter(SLOPE_ANGLE),
     parameter("initial_track_angle", 0.0, "rad", "track angle beta at the start (0: traverse)"),
-    parameter("initial_edge_angle", math.radians(20.0), "rad", "edge angle at the start (> 0: left edge, "
-              "the turn goes to the left)"),
-    parameter("initial_normal_force", 800.0, "N", "normal binding force of the static start"),
+    knob_parameter(INITIAL_EDGE_ANGLE),
+    knob_parameter(INITIAL_NORMAL_FORCE),
     input_("binding_force_normal", 800.0, "N", "normal force of the binding on the ski, into the snow "
            "(drive 'loads')"),
     input_("binding_force_lateral", 0.0, "N", "lateral force across the base toward the loaded edge "
@@ -213,16 +240,7 @@ class SkiComponent(SnowSystemComponent):
         if v["edge_control"] not in EDGE_CONTROLS:
             raise ComponentError(f"{self.model_name}: unknown edge_control '{v['edge_control']}'; "
                                  f"choose {', '.join(EDGE_CONTROLS)}")
-        if not 0.0 < v["initial_edge_angle"] < math.pi / 2:
-            raise ComponentError(f"{self.model_name}: parameter initial_edge_angle must lie in (0, 90) deg, got "
-                                 f"{math.degrees(v['initial_edge_angle']):.4g} deg")
-        if not v["initial_normal_force"] >= 0:
-            raise ComponentError(f"{self.model_name}: parameter initial_normal_force must be >= 0 N, "
-                                 f"got {v['initial_normal_force']!r}")
-        if not (v["speed"] >= 0):
-            raise ComponentError(f"{self.model_name}: parameter speed must be >= 0 m/s, got {v['speed']!r}")
-        if not 0.0 <= v["slope_angle"] < math.pi / 2:
-            raise ComponentError(f"{self.model_name}: parameter slope_angle must lie in [0, 90) deg")
+        check_knobs(SKI_KNOBS, v, self.model_name)
         def make():
             model = DrivenSki(ski, snow, drive=v["drive"], edge_control=v["edge_control"], speed=v["speed"],
                               slope=v["slope_angle"], track_angle=v["initial_track_angle"],
@@ -234,8 +252,9 @@ class SkiComponent(SnowSystemComponent):
 
     def _apply_inputs(self) -> None:
         m, v = self.model, self.values
-        if v["speed"] < 0:
-            raise StepRejected(f"{self.model_name}: tunable parameter speed must be >= 0 m/s, got {v['speed']!r}")
+        problem = knob_problem(SPEED, v["speed"])
+        if problem:
+            raise StepRejected(f"{self.model_name}: tunable parameter {problem}")
         m.set_speed(v["speed"])
         try:
             if m.drive == "loads":

@@ -20,7 +20,7 @@ from exudyn.itemInterface import LoadForceVector, MarkerBodyPosition
 from exudyn_models.dynamics.sledge import EDGE_ANGLE
 
 from .component import ComponentError, DeclaredVariables, input_, knob_parameter, output, parameter
-from .ski import STRAIGHT, SnowSystemComponent, build_snow, snow_parameters
+from .ski import STRAIGHT, SnowSystemComponent, build_snow, check_knobs, snow_parameters
 
 
 #: the sledge FMU's own variables (after the shared ones of snow_parameters())
@@ -73,10 +73,7 @@ class SledgeComponent(SnowSystemComponent):
                            ("com_height", v["com_height"] > 0), ("initial_speed", v["initial_speed"] >= 0)):
             if not rule:
                 raise ComponentError(f"{self.model_name}: parameter {name} must be > 0, got {v[name]!r}")
-        try:
-            EDGE_ANGLE.validate(v["edge_angle"], owner=f"{self.model_name}: parameter edge_angle")
-        except ValueError as exc:
-            raise ComponentError(str(exc)) from None
+        check_knobs((EDGE_ANGLE,), v, self.model_name)
         if not 0.0 <= v["slope_angle"] < math.pi / 2:
             raise ComponentError(f"{self.model_name}: parameter slope_angle must lie in [0, 90) deg")
         def make():
