@@ -18,6 +18,8 @@ from __future__ import annotations
 
 from dataclasses import asdict, dataclass, replace
 
+from .knobs import MASS, SPEED
+
 SENSITIVE = 4.0
 
 
@@ -55,8 +57,11 @@ def conditioning(solver, turn, step: float = 1e-3) -> Conditioning:
     r_model = turn.radius                       # = r_model(r0), the fixed point's own evaluation
     slope = (solver.model_radius(c, r0 * (1 + step))[0] - r_model) / (r0 * step)
     A = 1.0 / (1.0 - slope)
-    dv = (solver.model_radius(replace(c, speed=c.speed * (1 + step)), r0)[0] - r_model) / (c.speed * step)
-    dm = (solver.model_radius(replace(c, mass=c.mass * (1 + step)), r0)[0] - r_model) / (c.mass * step)
+    # forward differences; backward at the upper end of the declared range (a turn at m = 500 kg)
+    hv = step if SPEED.check(c.speed * (1 + step)) is None else -step
+    hm = step if MASS.check(c.mass * (1 + step)) is None else -step
+    dv = (solver.model_radius(replace(c, speed=c.speed * (1 + hv)), r0)[0] - r_model) / (c.speed * hv)
+    dm = (solver.model_radius(replace(c, mass=c.mass * (1 + hm)), r0)[0] - r_model) / (c.mass * hm)
     sol = solver.static_with_stiffer_snow(turn.Fz, turn.edge_angle, 1 + step)
     k = getattr(solver.snow, "k", 1.0)
     dk = (float(sol.running.turn_radius().radius) - r_model) / (k * step)

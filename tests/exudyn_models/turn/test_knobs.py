@@ -1,6 +1,7 @@
 """The carved turn's conditions are declared once (exudyn_models/turn/knobs.py): ``skisnow turn``'s
 options, the carved_turn study's parameters and TurnConditions take their defaults and ranges
 from the declarations, and each refuses a value outside the declared range with its words."""
+import math
 import re
 
 import pytest
@@ -83,3 +84,13 @@ def test_the_table_in_the_docs_is_the_declarations():
     assert block, "docs/ski.md lacks the table of the turn's conditions"
     assert block.group(1).strip() == conditions_table(), \
         "docs/ski.md's table of the turn's conditions is stale: paste conditions_table() there"
+
+
+def test_a_turn_at_the_upper_end_of_the_mass_range_has_its_conditioning():
+    from exudyn_models.ski import ski_A
+    from exudyn_models.snow import ElasticSnow
+    from exudyn_models.turn import CarvedTurnSolver
+
+    turn = CarvedTurnSolver(ski_A(), ElasticSnow(6.25e6), elements=16, refine=False).solve(
+        TurnConditions.from_degrees(MASS.upper, 5.0, SLOPE_DEG.default, 90.0))
+    assert turn.conditioning is not None and math.isfinite(turn.conditioning.elasticity_mass)
