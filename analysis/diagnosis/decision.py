@@ -15,8 +15,9 @@ A further effect, after one is in the model, must also beat the model's own erro
 (:func:`beyond_model_error`): the further effect's gain in RSS must exceed
 n ((u |Δ|)^2 + eps^2): |Δ| the rms change the added effects made to the base model, u their
 law-shape uncertainty (``Effect.shape_uncertainty``, 10 %: the real law may differ in detail
-from the library's), eps the experiment's numerical error (``Experiment.model_error``: mesh,
-integrator).  A systematic error of rms a can lower the RSS of n components by at most n a^2.
+from the library's), eps the experiment's numerical error at the current fit
+(``Experiment.numerical_error``: mesh, integrator; ski_load measures it for the case against a mesh
+twice as fine).  A systematic error of rms a can lower the RSS of n components by at most n a^2.
 (Stopping as soon as the residuals pass the whiteness tests was tried and dropped: on the toy a
 real second effect with ΔAIC = -22 came after residuals the tests called noise.)
 
@@ -82,8 +83,9 @@ def beyond_model_error(experiment, base, current, row, added_effects) -> str | N
     n = int(mask.sum())
     change = (base.residuals - current.residuals)[mask]
     shape = max(e.shape_uncertainty for e in added_effects)
-    law = shape * float((change @ change) / max(n, 1)) ** 0.5
-    eps = float(getattr(experiment, "model_error", 0.0) or 0.0)
+    size = float((change @ change) / max(n, 1)) ** 0.5
+    law = shape * size
+    eps = float(experiment.numerical_error(current.values, added_effects))
     budget = n * (law ** 2 + eps ** 2)
     gain = float(current.residuals[mask] @ current.residuals[mask] - row.model.residuals[mask] @ row.model.residuals[mask])
     if gain > budget:
@@ -91,7 +93,7 @@ def beyond_model_error(experiment, base, current, row, added_effects) -> str | N
     unit = experiment.unit
     return (f"{row.label} is not added: its gain in RSS ({gain:.3g} {unit}^2) does not exceed what the model's own "
             f"error could explain, n ((u |Δ|)^2 + eps^2) = {budget:.3g} {unit}^2 (the law shape of "
-            f"{', '.join(e.id for e in added_effects)}: u = {shape:g} of their change |Δ| = {law / shape:.3g} {unit}; "
+            f"{', '.join(e.id for e in added_effects)}: u = {shape:g} of their change |Δ| = {size:.3g} {unit}; "
             f"numerical error eps = {eps:.3g} {unit}); p = {row.p_value:.3g}, ΔAIC = {row.delta_aic:.1f}")
 
 

@@ -26,7 +26,10 @@ code; the effect object only carries what the diagnosis needs to know about it:
 - ``constrains``: the effect *restricts* the current model instead of extending it
   (DLT parameters smoothed over time have fewer effective parameters than one
   calibration per frame).  It is judged by ΔAIC and by the reversed
-  likelihood-ratio test of the restriction (see :mod:`.ranking`).
+  likelihood-ratio test of the restriction (see :mod:`.ranking`);
+- ``physical``: (name, lower, upper) ranges the parameters may take in the physics the effect
+  describes (narrower than the fit's bounds); a fitted value outside, or one the fit pushes to a
+  bound, makes the diagnosis suspicious (:mod:`.suspicion`).
 
 Parameters may be indexed per series or camera: an estimate ``k1[cam1]`` belongs
 to the effect parameter ``k1`` (one copy per camera, each counted by AIC and by
@@ -63,6 +66,8 @@ class Effect:
     #: how far the real law may differ from this effect's law, as a share of the change the effect
     #: makes to the model: an effect added after it must gain more than that (:func:`.decision.beyond_model_error`)
     shape_uncertainty: float = 0.1
+    #: (parameter name, lower, upper): the physically sensible range of a parameter (:mod:`.suspicion`)
+    physical: tuple[tuple[str, float, float], ...] = ()
 
     def __post_init__(self):
         if not isinstance(self.id, str) or not self.id.strip():
@@ -78,6 +83,9 @@ class Effect:
         unknown = set(self.undefined_at_null) - {p.name for p in self.parameters}
         if unknown:
             raise ValueError(f"effect '{self.id}': undefined_at_null names {sorted(unknown)}, not its parameters")
+        unknown = {r[0] for r in self.physical} - {p.name for p in self.parameters}
+        if unknown:
+            raise ValueError(f"effect '{self.id}': physical names {sorted(unknown)}, not its parameters")
         for p, v in zip(self.parameters, self.null_values):
             if not p.lower <= v <= p.upper:
                 raise ValueError(f"effect '{self.id}': null value {v} of {p.name} outside [{p.lower}, {p.upper}]")
@@ -93,6 +101,13 @@ class Effect:
     def null(self) -> dict[str, float]:
         """Parameter values at which the effect is off ({} when not declared)."""
         return dict(zip(self.parameter_names, self.null_values))
+
+    def physical_range(self, name: str) -> tuple[float, float] | None:
+        """The declared physical range of parameter ``name`` (None: not declared)."""
+        for n, lo, hi in self.physical:
+            if n == name:
+                return float(lo), float(hi)
+        return None
 
     def owns(self, name: str) -> bool:
         """Is ``name`` one of the effect's parameters, or an indexed copy of one (``k1[cam1]``)?"""

@@ -6,7 +6,8 @@ add, refit, and write down the error after each step (the ladder).
       -> [the user's --add effects, one rung each]
       -> rank every applicable library effect against the current model
       -> add the best one if the evidence is decisive (:mod:`.decision`); repeat
-      -> final model: are its residuals consistent with noise?
+      -> final model: are its residuals consistent with noise?  Do its effects look like a
+         stand-in for something else (:mod:`.suspicion`: physical ranges, leave-one-run-out)?
       -> :class:`~analysis.diagnosis.result.Diagnosis`
 
 The engine knows no physics: everything physical comes from the experiment
@@ -30,6 +31,7 @@ from .ranking import effect_starts, rank_effects
 from .registry import effects_for, experiment_factory, get_effect
 from .result import Diagnosis, Rung
 from .structure import feature_shares
+from .suspicion import loo_suspicions, range_suspicions
 from .whiteness import check_declared_noise, find_outliers, robust_sigma
 
 OUTLIER_THRESHOLD = 5.0   # noise standard deviations off a local fit through the neighbours
@@ -237,6 +239,18 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
                      f"against the estimated sigma = {final.noise.sigma:.4g} {experiment.unit}")
         if name == "none":
             name = "noise_misdeclared"
+    suspicions = []
+    final_effects = [e for e in rungs[-1].effects if not e.constrains]
+    if final_effects and not any(e.constrains for e in rungs[-1].effects):
+        suspicions = range_suspicions(experiment, final, final_effects) + loo_suspicions(
+            experiment, final, final_effects, alpha)
+    if suspicions:
+        notes += [f"suspicious: {s.reason}" for s in suspicions]
+        if not unexplained:
+            say("the effects found look like a stand-in: " + "; ".join(s.reason for s in suspicions))
+        unexplained = True
+        if name not in ("unexplained",):
+            name = "unexplained"
     structure = []
     if unexplained:     # where the remaining structure lies: the final residuals against the features
         try:
@@ -255,4 +269,4 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
                                   seed=seed, candidates=None if candidates is None else [
                                       c if isinstance(c, str) else c.id for c in candidates]),
                      candidates=pool, seconds=time.perf_counter() - t0, notes=notes, rerun=diagnose,
-                     noise_check=noise_check, structure=structure)
+                     noise_check=noise_check, structure=structure, suspicions=suspicions)

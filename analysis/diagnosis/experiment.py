@@ -34,6 +34,10 @@ and may implement:
   a critical speed inside the speeds a run covers, picked from a coarse profile;
   default the effect's own starts;
 - ``plot_data(fig, fits)``: measured data with the model curves of several fits;
+- ``numerical_error(values, effects)``: the rms of the model's own numerical error at a fit
+  (default ``model_error``; ski_load measures it against a mesh twice as fine);
+- ``physical_range(effect, name, values)``: the physical range of an effect's parameter for
+  this data (a drag crisis within the speeds the run covers); default the effect's declared one;
 - ``checks(values, effects)``: measured quantities the model does not fit but
   predicts (the edging torque of a ski), as rows for the report;
 - ``blocks``: a label per residual component when the residuals are measurements of
@@ -141,6 +145,18 @@ class Experiment:
         """Start values of ``effect``'s parameters for this data, added to the current model of
         ``effects`` with fitted ``values`` (default: the effect's declared starts)."""
         return effect.start_dicts()
+
+    def numerical_error(self, values: Mapping[str, float], effects: Sequence[Effect]) -> float:
+        """rms [measurement units] of the model's own numerical error at the fitted ``values`` of base +
+        ``effects`` (default: the declared ``model_error``); a domain may measure it for the case, e.g.
+        against a finer mesh (:func:`analysis.diagnosis.decision.beyond_model_error`)."""
+        return float(self.model_error or 0.0)
+
+    def physical_range(self, effect: Effect, name: str,
+                       values: Mapping[str, float] | None = None) -> tuple[float, float] | None:
+        """(lower, upper): where parameter ``name`` of ``effect`` may lie physically for this data
+        (None: no range declared); see :mod:`analysis.diagnosis.suspicion`."""
+        return effect.physical_range(name)
 
     def plot_data(self, fig, fits: Sequence[Any]) -> bool:
         """Draw the measured data with the models of ``fits`` into ``fig``; False if not provided."""

@@ -85,9 +85,12 @@ class Diagnosis:
     rerun: Callable[..., "Diagnosis"] | None = field(default=None, repr=False, compare=False)
     """The engine that made this diagnosis (:func:`analysis.diagnosis.diagnose`); :meth:`add` calls it again."""
     noise_check: Any = None
+    """The declared noise level against its model-free estimate (:class:`.whiteness.NoiseCheck`), when declared."""
     structure: list = field(default_factory=list)
     """When unexplained: the features the final residuals follow, best first (:mod:`.structure`)."""
-    """The declared noise level against its model-free estimate (:class:`.whiteness.NoiseCheck`), when declared."""
+    suspicions: list = field(default_factory=list)
+    """Checks the final model's effects failed (:class:`.suspicion.Suspicion`): they fit, but look like a
+    stand-in for something else; each sets ``unexplained``."""
 
     # -- views ---------------------------------------------------------------------------
     @property
@@ -155,6 +158,7 @@ class Diagnosis:
             "notes": list(self.notes),
             "noise_check": self.noise_check.to_dict() if self.noise_check is not None else None,
             "structure": [s.to_dict() for s in self.structure[:5]],
+            "suspicious": [s.to_dict() for s in self.suspicions],
             "generator": MARKER,
         }
         return json_value(doc, fallback=str)
@@ -203,12 +207,17 @@ class Diagnosis:
             hint = pairs[0] if pairs else row.effect.distinguish
             return (f"confounded: {row.id} helps but is not pinned down: " + "; ".join(row.confounded)
                     + (f". To separate: {hint}" if hint else ""))
+        if self.verdict == "unexplained" and self.suspicions and self.final.consistent:
+            return (f"unexplained: the model with {', '.join(self.final.effects)} fits the data (error {self.base.rms:.4g} -> "
+                    f"{self.final.rms:.4g} {unit}, noise {self.noise_rms:.4g} {unit}) but look like a stand-in for "
+                    "something no library effect describes: " + "; ".join(s.reason for s in self.suspicions))
         if self.verdict == "unexplained":
             extra = f" after adding {', '.join(self.final.effects)}" if self.final.effects else ""
             failed = ", ".join(self.final.whiteness.failed()) or "tests"
             return (f"unexplained: structure remains in the residuals{extra} that no library effect removes "
                     f"(rms {self.final.rms:.4g} {unit}, noise {self.noise_rms:.4g} {unit}; failed: {failed})"
-                    + self.structure_text())
+                    + self.structure_text()
+                    + "".join(f"; suspicious: {s.reason}" for s in self.suspicions))
         choice = self.final.choices.get(self.verdict)
         named = f"{self.verdict} ({choice})" if choice else self.verdict
         if not self.final.consistent:     # a restriction, judged on the model it restricted

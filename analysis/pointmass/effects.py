@@ -48,6 +48,7 @@ VELOCITY_FRICTION = PointMassEffect(
     id="velocity_friction", experiments=EXPERIMENTS, slot="friction", law="velocity",
     parameters=_extra(VelocityFriction().parameters, make_friction("constant").parameters),
     null_values=(0.0,), starts=((-1e-3,), (1e-3,)), signature="speed",
+    physical=(("mu1", -0.01, 0.01),),   # |mu1| v = 0.2 at 20 m/s: four times a waxed ski's mu (Sec. 2.6.1)
     explanation="Snow friction that grows (or falls) linearly with speed, F = (mu + mu1 v) N "
                 "(Mössner, Eq. 2.3): melt-water lubrication changes with speed.  Off at mu1 = 0.",
     distinguish="a run over another speed range at a similar load (a traverse, where the normal force "
@@ -56,6 +57,9 @@ REYNOLDS_DRAG = PointMassEffect(
     id="reynolds_drag", experiments=EXPERIMENTS, slot="drag", law="crisis",
     parameters=_extra(CrisisDrag().parameters, make_drag("constant").parameters),
     null_values=(0.0, 10.0), starts=((0.3, 6.0), (0.3, 14.0)), undefined_at_null=("v_crit",),
+    # a cylinder's C_d falls by about 3/4 at the crisis; a body of several segments by less (Sec. 2.3);
+    # v_crit: within the speeds the run covers (FrictionExperiment.physical_range)
+    physical=(("drag_drop", 0.0, 0.8), ("v_crit", 1.0, 40.0)),
     signature="speed",
     explanation="The drag area falls by a fraction f around a critical speed (drag crisis of the "
                 "body's cylinders at Re about 2-4e5; Roberts' steps Eq. 2.10, Schenau's k1(v) Eq. 2.9), "
@@ -67,6 +71,7 @@ LOAD_FRICTION = PointMassEffect(
     id="load_friction", experiments=EXPERIMENTS, slot="friction", law="load",
     parameters=_extra(LoadFriction().parameters, make_friction("constant").parameters),
     null_values=(1.0,), starts=((0.6,), (1.6,)), signature="normal_force",
+    physical=(("load_n", 0.3, 2.5),),
     explanation="Friction not proportional to the load, F = mu N (N/N0)^(n-1) with N0 = m g instead of "
                 "Coulomb's F = mu N (Mössner, Eq. 2.1): "
                 "the contact area and melt water do not scale with N (Mössner, Sec. 2.3: 'the "

@@ -94,6 +94,12 @@ class FrictionExperiment(Experiment):
         v0 = max(float(pm.v0_start()), 0.0)
         return min(v0, float(np.min(v))), max(v0, float(np.max(v)))
 
+    def physical_range(self, effect, name, values=None):
+        """A drag crisis lies within the speeds the run covers (:meth:`speed_span`); else the declared range."""
+        if name == "v_crit":
+            return self.speed_span()
+        return super().physical_range(effect, name, values)
+
     def _crisis_range(self):
         law = self.model([EFFECTS["reynolds_drag"]]).drag
         return law.speed_range(*self.speed_span())

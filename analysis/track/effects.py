@@ -85,6 +85,8 @@ PENETRATION = Penetration(
     parameters=(Parameter("e", 0.005, 0.0, 0.2, "m",
                           "penetration difference waist - shovel/tail, normal to the running surface"),),
     null_values=(0.0,), starts=((0.02,),), signature="edge_angle",
+    # the thesis's radii 65-85 % of Howe's need e of about one sidecut depth (2 cm, Sec. 4.5.1)
+    physical=(("e", 0.0, 0.05),),
     explanation="Howe on soft snow: the waist sinks deeper than shovel and tail, and the turn tightens, "
                 "r = R cos(phi) / (1 + (e/D) sin(phi) cos(phi)) (Mössner, Eq. 5.4 = 4.9 with d = e cos(phi)); "
                 "the thesis explains the radii 65-85 % of Howe's by penetration (Sec. 4.5.1).",
@@ -95,6 +97,7 @@ EFFECTIVE_RADIUS = EffectiveRadius(
     id="effective_radius", experiments=EXPERIMENTS,
     parameters=(Parameter("radius_scale", 1.0, 0.2, 5.0, "", "factor on the sidecut radius R"),),
     null_values=(1.0,), starts=((0.8,), (1.25,)), signature="howe_radius",
+    physical=(("radius_scale", 0.5, 2.0),),
     explanation="The ski turns on a circle of another radius than its sidecut: R -> f R (the bent ski's "
                 "edge is not the arc of Eq. 5.2, or the contact length differs from the nominal one); "
                 "r = f R cos(phi).",
@@ -105,6 +108,7 @@ SIDESLIP = Sideslip(
     parameters=(Parameter("radius_growth", 0.005, 0.0, 0.5, "1/m",
                           "relative growth of the radius per metre of track"),),
     null_values=(0.0,), starts=((0.02,),), signature="arc_length",
+    physical=(("radius_growth", 0.0, 0.1),),
     explanation="The ski skids sideways and the radius grows along the track, r(s) = R cos(phi) (1 + g s) "
                 "from the first surveyed point (Mössner, Sec. 4.4.1 and 4.5.1: on the sled runs at 18 deg 'the "
                 "radius is constant or grows', which the thesis puts down to sideslip at the small edge angle).",

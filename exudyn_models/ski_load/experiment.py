@@ -50,6 +50,7 @@ THRESHOLD_RAMP = 1e-3      # m: the threshold a of p = a + b e is spread over th
 MAX_BISECTIONS = 5
 STRIPS = 96                # width strips of laws with memory (0.01 mm from the exact width integral at 20 deg)
 DEFAULT_ELEMENTS = 24
+MESH_REFINEMENT = 2        # the mesh error of a fit is measured against this many times the elements
 
 
 @dataclass(frozen=True)
@@ -113,6 +114,7 @@ NONLINEAR_SNOW = NonlinearSnowEffect(
     id="nonlinear_snow", experiments=EXPERIMENTS,
     parameters=(Parameter("a", 2000.0, 0.0, 1.0e5, "Pa", "pressure threshold of p = a + b e"),),
     null_values=(0.0,), starts=((1.0e4,),), signature="penetration",
+    physical=(("a", 0.0, 4.0e4),),
     explanation="The penetration tests of abstract 6.5 give p = a + b e (a = c1 beta + c2 H + c3 beta^2 H, "
                 "b = c4 H) instead of p = k e: the snow resists with a threshold pressure a as soon as it is "
                 f"touched (spread over the first {THRESHOLD_RAMP * 1e3:g} mm here, see NonlinearSnow.ramp); "
@@ -124,6 +126,7 @@ HYPOPLASTIC_SNOW = HypoplasticSnowEffect(
     parameters=(Parameter("unloading_ratio", 2.0, 1.0, 10.0, "",
                           "unloading stiffness / loading stiffness"),),
     null_values=(1.0,), starts=((5.0,),), signature="unloading",
+    physical=(("unloading_ratio", 1.0, 10.0),),
     explanation="Compacted snow is not elastic: it keeps its deformation (abstract 6.7; Eq. 5.6's 'during "
                 "unloading the snow remains in its deformed state').  First loading follows p = k e, "
                 "unloading and reloading a line unloading_ratio times stiffer down to the permanent set.",
@@ -133,6 +136,7 @@ STIFFNESS_SCALE = StiffnessScaleEffect(
     id="stiffness_scale", experiments=EXPERIMENTS,
     parameters=(Parameter("stiffness_scale", 1.3, 0.2, 5.0, "", "factor on the ski's EI and GJ"),),
     null_values=(1.0,), starts=((0.75,),), signature="x",
+    physical=(("stiffness_scale", 0.5, 2.0),),
     explanation="The ski is stiffer or softer than its table says: EI(x) and GJ(x) times one factor "
                 "(Ski.scaled); a bending test (Eq. 5.5) measures EI directly.",
     distinguish="penetration far from the binding (shovel and tail), where the ski's stiffness shapes "
@@ -173,8 +177,10 @@ class SkiLoadExperiment(Experiment):
         self.planar = edge_deg == 0.0
         self.elements = int(elements)
         # the mesh's own error in penetration (docs/diagnosis.md, Numerics): 24 elements match a 64-element
-        # ski to 0.02 mm rms, 12 elements to 0.1 mm; a second effect must gain more than that
+        # ski to 0.02 mm rms, 12 elements to 0.1 mm; a second effect must gain more than that.  The
+        # diagnosis measures it for the case (numerical_error); this is the fallback
         self.model_error = 2e-5 if self.elements >= 24 else 1e-4
+        self._mesh_errors: dict = {}
         self.steps = list(loads)
         self.measured_at: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         for step in self.steps:
@@ -361,6 +367,22 @@ class SkiLoadExperiment(Experiment):
             return 100.0 * (np.abs(self._last_good) + (self.sigma or 1e-3))
         self._last_good = r
         return r
+
+    def numerical_error(self, values, effects) -> float:
+        """The mesh's error in penetration at the fit ``values`` of base + ``effects`` [m]: twice the rms
+        difference from the same model on MESH_REFINEMENT times as many elements (a mesh whose error falls
+        at least like the element length h changes by at least half its error when h is halved).  The
+        declared ``model_error`` when the finer mesh does not converge."""
+        key = (tuple(e.id for e in effects), tuple(sorted((k, round(float(v), 12)) for k, v in values.items())))
+        if key not in self._mesh_errors:
+            fine = SkiLoadExperiment(self.ski, self.steps, self.measured_at, edge_deg=self.edge_deg,
+                                     elements=MESH_REFINEMENT * self.elements)
+            try:
+                d = self.predict(values, effects) - fine.predict(values, effects)
+                self._mesh_errors[key] = 2.0 * float(np.sqrt(np.mean(d ** 2)))
+            except ConvergenceError:
+                self._mesh_errors[key] = float(self.model_error)
+        return self._mesh_errors[key]
 
     def features(self, values, effects) -> dict[str, np.ndarray]:
         x = np.concatenate([self.measured_at[l][0] for l in self.measured_loads])

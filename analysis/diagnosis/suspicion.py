@@ -1,0 +1,150 @@
+"""Suspicious effects: effects that fit well but look like a stand-in for something else.
+
+An effect outside the library (a head wind, a rotated survey frame) can be mimicked by one
+library effect or a stack of them: the residuals end up white, yet the fitted values say that
+the physics is not what the effects describe.  After the ladder the final model is checked:
+
+- ``physical_range`` (every added effect): each parameter that declares a physical range
+  (``Effect.physical``, or the experiment's :meth:`~.experiment.Experiment.physical_range`:
+  a drag crisis within the speeds the run covers) must lie inside it, and its 95 % interval
+  must not reach a bound of its fitted range other than its null value (a value the fit pushes
+  to the end of what it may take is not pinned down by the data: it stands in for something
+  the effect does not describe);
+- ``leave_one_out`` (two or more effects, several series): each series (run, load step) left
+  out in turn is predicted by the model fitted to the others (linearized, the group deletion of
+  :func:`.model_fit.loo_rms`); its deleted residuals e_g against their covariance under the
+  noise model, C_g = sigma^2 (R_g + A_g (A'A - A_g'A_g)^-1 A_g') (R_g the series' AR(1)
+  correlation), give T_g = e_g' C_g^-1 e_g, chi-square with n_g - (local parameters) degrees of
+  freedom for a right model; the stack fails when the smallest p-value is below
+  alpha / (number of series) (Bonferroni).
+
+A failing check does not remove anything from the ladder: the diagnosis reports the effects it
+found and sets ``unexplained`` with a reason naming the effect and the check.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Sequence
+
+import numpy as np
+
+from ..fitting.distributions import chi2_sf
+from .whiteness import ar1_block, series
+
+
+@dataclass(frozen=True)
+class Suspicion:
+    """One failed check of the final model: the effect it concerns, the check and why."""
+
+    effect: str
+    check: str        # "physical_range" or "leave_one_out"
+    reason: str
+
+    def to_dict(self) -> dict:
+        return {"effect": self.effect, "check": self.check, "reason": self.reason}
+
+
+def range_suspicions(experiment, model, effects: Sequence) -> list[Suspicion]:
+    """The ``physical_range`` check of every effect in ``effects`` (the final model's)."""
+    out = []
+    bounds = {p.name: (p.lower, p.upper) for p in experiment.parameters(effects)}
+    unit = {p.name: p.unit for p in experiment.parameters(effects)}
+    for effect in effects:
+        null = effect.null
+        for name, est in model.global_estimates().items():
+            if not effect.owns(name):
+                continue
+            base = name.split("[", 1)[0]
+            physical = experiment.physical_range(effect, base, model.values)
+            if physical is None:
+                continue
+            lo, hi = physical
+            u = f" {unit.get(name, '')}" if unit.get(name) else ""
+            v = est.value
+            if not lo <= v <= hi:
+                out.append(Suspicion(effect.id, "physical_range",
+                                     f"{effect.id}: {name} = {v:.4g}{u} lies outside its physical range "
+                                     f"[{lo:.4g}, {hi:.4g}]{u}"))
+                continue
+            f_lo, f_hi = bounds.get(name, (-math.inf, math.inf))
+            n0 = null.get(base)
+            ends = [b for b in (f_lo, f_hi) if math.isfinite(b) and b != n0]
+            c_lo, c_hi = est.ci95
+            tol = 1e-9 * max(abs(f_lo) if math.isfinite(f_lo) else 0.0, abs(f_hi) if math.isfinite(f_hi) else 0.0, 1.0)
+            hit = [b for b in ends if (b == f_lo and c_lo <= b + tol) or (b == f_hi and c_hi >= b - tol)]
+            if hit or not est.identifiable:
+                where = f"its 95 % interval [{c_lo:.4g}, {c_hi:.4g}]{u} reaches the bound {hit[0]:.4g}{u}" if hit \
+                    else "it is not identifiable"
+                out.append(Suspicion(effect.id, "physical_range",
+                                     f"{effect.id}: {name} = {v:.4g}{u} is pushed to the end of its range "
+                                     f"[{f_lo:.4g}, {f_hi:.4g}]{u} ({where}): the data do not pin it inside, "
+                                     "the effect stands in for something it does not describe"))
+    return out
+
+
+def loo_statistics(model, groups: np.ndarray) -> list[tuple[object, float, int]]:
+    """Per series (label, T_g, degrees of freedom) of the module docstring's leave-one-out test;
+    [] when the fit has no Jacobian or fewer than two series."""
+    J = model.fit.jacobian
+    if J is None:
+        return []
+    J = np.asarray(J, dtype=float)
+    r = np.asarray(model.residuals, dtype=float)
+    mask = model.mask
+    parts = series(groups, mask)
+    if len(parts) < 2:
+        return []
+    names = list(model.fit.names)
+    local = model.local
+    glob = [j for j, n in enumerate(names) if n not in local]
+    sigma, rho = model.noise.sigma, model.noise.rho
+    reduced = []
+    for ix in parts:
+        Jg = J[ix]
+        loc = [j for j, n in enumerate(names) if n in local and local[n] == groups[ix[0]]]
+        rg, Ag = r[ix], Jg[:, glob]
+        R = ar1_block(ix.size, rho) if rho > 0 else np.eye(ix.size)
+        k_loc = 0
+        if loc:
+            B = Jg[:, loc]
+            M = np.eye(ix.size) - B @ np.linalg.pinv(B)
+            rg, Ag, R = M @ rg, M @ Ag, M @ R @ M
+            k_loc = int(np.linalg.matrix_rank(B))
+        reduced.append((groups[ix[0]], rg, Ag, R, k_loc))
+    A = sum(Ag.T @ Ag for _, _, Ag, _, _ in reduced)
+    out = []
+    for label, rg, Ag, R, k_loc in reduced:
+        dof = rg.size - k_loc
+        if dof <= 0:
+            continue
+        Aout = np.linalg.pinv(A - Ag.T @ Ag)
+        H = Ag @ np.linalg.pinv(A) @ Ag.T
+        try:
+            e = np.linalg.solve(np.eye(rg.size) - H, rg)
+        except np.linalg.LinAlgError:
+            e = np.linalg.lstsq(np.eye(rg.size) - H, rg, rcond=None)[0]
+        C = sigma ** 2 * (R + Ag @ Aout @ Ag.T)
+        T = float(e @ np.linalg.pinv(C, rcond=1e-10, hermitian=True) @ e)
+        out.append((label, T, dof))
+    return out
+
+
+def loo_suspicions(experiment, model, effects: Sequence, alpha: float) -> list[Suspicion]:
+    """The ``leave_one_out`` check of a stack (two or more effects)."""
+    if len(effects) < 2:
+        return []
+    stats = loo_statistics(model, np.asarray(experiment.groups))
+    if len(stats) < 2:
+        return []
+    ps = [(chi2_sf(T, dof), label, T, dof) for label, T, dof in stats]
+    p, label, T, dof = min(ps, key=lambda t: t[0])
+    limit = alpha / len(ps)
+    if p >= limit:
+        return []
+    ids = ", ".join(e.id for e in effects)
+    return [Suspicion(effects[-1].id, "leave_one_out",
+                      f"the stack {ids} does not predict {experiment.group_label(label)} when fitted to the other "
+                      f"{len(ps) - 1}: its deleted residuals give chi^2 = {T:.1f} on {dof} degrees of freedom "
+                      f"(p = {p:.2g} < alpha / {len(ps)} = {limit:.2g}); the effects together mimic something "
+                      "that differs from series to series")]
