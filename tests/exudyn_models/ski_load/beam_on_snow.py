@@ -120,17 +120,19 @@ def solve_cycle(table: dict, loads, *, k: float, ratio: float, stations: np.ndar
 
 
 def write_case(folder, *, loads=(300.0, 900.0, 450.0, 150.0), k=1.0e7, ratio=4.0, stations=10,
-               sigma=5e-5, seed=0, noise_sigma=None):
+               sigma=5e-5, seed=0, noise_sigma=None, stiffness=1.0):
     """A ski_load case folder (docs/cases.md): the loading-unloading cycle ``loads`` [N] of the ski on
     the curved-unloading snow, penetration at ``stations`` points per step with white noise ``sigma``
-    (declared in case.toml as ``noise_sigma``, default ``sigma``)."""
+    (declared in case.toml as ``noise_sigma``, default ``sigma``).  ``stiffness``: the real ski's EI is
+    this factor times the table's (the table written is the nominal one)."""
     from pathlib import Path
 
     folder = Path(folder)
     folder.mkdir(parents=True)
     table = ski_table()
     x = np.linspace(table["x"][0] + 0.12, table["x"][-1] - 0.12, stations)
-    profiles = solve_cycle(table, loads, k=k, ratio=ratio, stations=x)
+    real = dict(table, EI=stiffness * table["EI"])
+    profiles = solve_cycle(real, loads, k=k, ratio=ratio, stations=x)
     rng = np.random.default_rng(seed)
     cols = ("x", "half_width", "thickness", "camber", "EI", "GJ", "line_density")
     rows = zip(*(table[c] for c in cols))

@@ -64,4 +64,20 @@ def test_a_second_effect_that_only_absorbs_the_unloading_shape_is_refused(case):
     print(why)
     assert why and "does not exceed what the model's own error" in why      # ... the rule refuses it
     eps = exp.numerical_error(current.values, [HYPOPLASTIC_SNOW])
-    assert 0.0 < eps < SIGMA                           # the mesh error measured for this flat ski
+    assert 0.0 < eps < exp.model_error     # measured for this flat ski: below the declared 0.1 mm (15 deg edged)
+
+
+def test_a_real_second_effect_passes_the_rule(tmp_path):
+    """The same cycle on a ski 25 % softer than its table (EI x 0.75): after hypoplastic_snow,
+    stiffness_scale gains far more than the budget and is added (the rule is not a blanket stop)."""
+    folder, _, _ = write_case(tmp_path / "soft", loads=LOADS, stations=12, sigma=SIGMA, seed=4, stiffness=0.75)
+    exp = SkiLoadExperiment.from_case(load_case(folder), elements=12)
+    base = evaluate_model(exp, [])
+    current = evaluate_model(exp, [HYPOPLASTIC_SNOW], starts=[{**base.values, "unloading_ratio": 4.0}])
+    second = rank_effects(exp, current, [HYPOPLASTIC_SNOW], [STIFFNESS_SCALE], profiles="none")
+    row = second.rows[0]
+    assert second.significant(row)
+    assert beyond_model_error(exp, base, current, row, [HYPOPLASTIC_SNOW]) is None
+    # within the law-shape uncertainty u = 10 % of the truth: the straight unloading branch of the library
+    # biases it (0.772, interval [0.756, 0.788] at seed 4: the interval is noise-only and does not cover 0.75)
+    assert abs(row.model.values["stiffness_scale"] / 0.75 - 1.0) < HYPOPLASTIC_SNOW.shape_uncertainty
