@@ -89,6 +89,13 @@ def render(diagnosis) -> str:
         if i < len(diagnosis.steps):
             parts.append(f"<p><b>Decision:</b> {html.escape(diagnosis.steps[i].reason)}</p>")
 
+    if diagnosis.suspicions:
+        parts.append("<h2>Effects that look like a stand-in</h2>")
+        parts.append(html_table(["effect", "check", "why"],
+                                [[s.effect, s.check, s.reason] for s in diagnosis.suspicions]))
+        parts.append('<p class="small">physical_range: a parameter outside its physical range or pushed to the '
+                     "end of its fitted range; leave_one_out: the stack does not predict a series left out "
+                     "(docs/diagnosis.md). The effects stay in the model; the verdict is unexplained.</p>")
     if diagnosis.structure:
         parts.append("<h2>Where the remaining error lies</h2>")
         parts.append(f"<p>{html.escape(diagnosis.structure_text().lstrip('; '))}</p>")

@@ -6,8 +6,8 @@ the physics is not what the effects describe.  After the ladder the final model 
 
 - ``physical_range`` (every added effect): each parameter that declares a physical range
   (``Effect.physical``, or the experiment's :meth:`~.experiment.Experiment.physical_range`:
-  a drag crisis within the speeds the run covers) must lie inside it, and its 95 % interval
-  must not reach a bound of its fitted range other than its null value (a value the fit pushes
+  a drag crisis within the speeds the run covers) must not lie outside it beyond its uncertainty
+  (the whole 95 % interval outside), and its 95 % interval must not reach a bound of its fitted range other than its null value (a value the fit pushes
   to the end of what it may take is not pinned down by the data: it stands in for something
   the effect does not describe);
 - ``leave_one_out`` (two or more effects, several series): each series (run, load step) left
@@ -62,15 +62,15 @@ def range_suspicions(experiment, model, effects: Sequence) -> list[Suspicion]:
             lo, hi = physical
             u = f" {unit.get(name, '')}" if unit.get(name) else ""
             v = est.value
-            if not lo <= v <= hi:
+            c_lo, c_hi = est.ci95
+            if c_hi < lo or c_lo > hi:       # outside beyond its uncertainty: the whole interval
                 out.append(Suspicion(effect.id, "physical_range",
-                                     f"{effect.id}: {name} = {v:.4g}{u} lies outside its physical range "
-                                     f"[{lo:.4g}, {hi:.4g}]{u}"))
+                                     f"{effect.id}: {name} = {v:.4g}{u} (95 % interval [{c_lo:.4g}, {c_hi:.4g}]{u}) "
+                                     f"lies outside its physical range [{lo:.4g}, {hi:.4g}]{u}"))
                 continue
             f_lo, f_hi = bounds.get(name, (-math.inf, math.inf))
             n0 = null.get(base)
             ends = [b for b in (f_lo, f_hi) if math.isfinite(b) and b != n0]
-            c_lo, c_hi = est.ci95
             tol = 1e-9 * max(abs(f_lo) if math.isfinite(f_lo) else 0.0, abs(f_hi) if math.isfinite(f_hi) else 0.0, 1.0)
             hit = [b for b in ends if (b == f_lo and c_lo <= b + tol) or (b == f_hi and c_hi >= b - tol)]
             if hit or not est.identifiable:

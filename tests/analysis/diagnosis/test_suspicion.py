@@ -69,6 +69,7 @@ def test_a_head_wind_absorbed_by_a_drag_crisis_is_flagged(tmp_path):
     doc = json.loads(json.dumps(d.to_json()))
     assert doc["unexplained"] is True and doc["suspicious"][0]["effect"] == "reynolds_drag"
     assert "stand-in" in d.verdict_text()
+    assert "Effects that look like a stand-in" in d.report(tmp_path / "r.html").read_text()
 
 
 def test_a_tilted_and_scaled_survey_frame_is_flagged(tmp_path):
