@@ -30,7 +30,8 @@ The verdict (:func:`verdict`) after the ladder:
   ranking says with what, and what measurement would separate them); when the
   confounding was a pair, ``missing_effect`` is the one added (the lower AIC);
 - ``"unexplained"``: structure remains in the final residuals that no library
-  effect removes (whatever was added before).
+  effect removes (whatever was added before), or the effects found fit but look like a
+  stand-in for something else (:mod:`.suspicion`; the engine sets it after the ladder).
 """
 from __future__ import annotations
 
