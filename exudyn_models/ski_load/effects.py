@@ -77,6 +77,7 @@ NONLINEAR_SNOW = NonlinearSnowEffect(
     id="nonlinear_snow", experiments=EXPERIMENTS,
     parameters=(Parameter("a", 2000.0, 0.0, 1.0e5, "Pa", "pressure threshold of p = a + b e"),),
     null_values=(0.0,), starts=((1.0e4,),), signature="penetration",
+    physical=(("a", 0.0, 4.0e4),),
     explanation="The penetration tests of abstract 6.5 give p = a + b e (a = c1 beta + c2 H + c3 beta^2 H, "
                 "b = c4 H) instead of p = k e: the snow resists with a threshold pressure a as soon as it is "
                 f"touched (spread over the first {THRESHOLD_RAMP * 1e3:g} mm here, see NonlinearSnow.ramp); "
@@ -88,6 +89,7 @@ HYPOPLASTIC_SNOW = HypoplasticSnowEffect(
     parameters=(Parameter("unloading_ratio", 2.0, 1.0, 10.0, "",
                           "unloading stiffness / loading stiffness"),),
     null_values=(1.0,), starts=((5.0,),), signature="unloading",
+    physical=(("unloading_ratio", 1.0, 10.0),),
     explanation="Compacted snow is not elastic: it keeps its deformation (abstract 6.7; Eq. 5.6's 'during "
                 "unloading the snow remains in its deformed state').  First loading follows p = k e, "
                 "unloading and reloading a line unloading_ratio times stiffer down to the permanent set.",
@@ -97,6 +99,7 @@ STIFFNESS_SCALE = StiffnessScaleEffect(
     id="stiffness_scale", experiments=EXPERIMENTS,
     parameters=(Parameter("stiffness_scale", 1.3, 0.2, 5.0, "", "factor on the ski's EI and GJ"),),
     null_values=(1.0,), starts=((0.75,),), signature="x",
+    physical=(("stiffness_scale", 0.5, 2.0),),
     explanation="The ski is stiffer or softer than its table says: EI(x) and GJ(x) times one factor "
                 "(Ski.scaled); a bending test (Eq. 5.5) measures EI directly.",
     distinguish="penetration far from the binding (shovel and tail), where the ski's stiffness shapes "

@@ -51,6 +51,7 @@ from .effects import (EFFECTS, HYPOPLASTIC_SNOW, NONLINEAR_SNOW, STIFFNESS_SCALE
 MAX_BISECTIONS = 5
 STRIPS = 96                # width strips of laws with memory (0.01 mm from the exact width integral at 20 deg)
 DEFAULT_ELEMENTS = 24
+MESH_REFINEMENT = 2        # the mesh error of a fit is measured against this many times the elements
 
 
 @dataclass(frozen=True)
@@ -85,8 +86,10 @@ class SkiLoadExperiment(Experiment):
         self.planar = edge_deg == 0.0
         self.elements = int(elements)
         # the mesh's own error in penetration (docs/diagnosis.md, Numerics): 24 elements match a 64-element
-        # ski to 0.02 mm rms, 12 elements to 0.1 mm; a second effect must gain more than that
+        # ski to 0.02 mm rms, 12 elements to 0.1 mm; a second effect must gain more than that.  The
+        # diagnosis measures it for the case (numerical_error); this is the fallback
         self.model_error = 2e-5 if self.elements >= 24 else 1e-4
+        self._mesh_errors: dict = {}
         self.steps = list(loads)
         self.measured_at: dict[int, tuple[np.ndarray, np.ndarray]] = {}
         for step in self.steps:
@@ -265,6 +268,22 @@ class SkiLoadExperiment(Experiment):
             return 100.0 * (np.abs(self._last_good) + (self.sigma or 1e-3))
         self._last_good = r
         return r
+
+    def numerical_error(self, values, effects) -> float:
+        """The mesh's error in penetration at the fit ``values`` of base + ``effects`` [m]: twice the rms
+        difference from the same model on MESH_REFINEMENT times as many elements (a mesh whose error falls
+        at least like the element length h changes by at least half its error when h is halved).  The
+        declared ``model_error`` when the finer mesh does not converge."""
+        key = (tuple(e.id for e in effects), tuple(sorted((k, round(float(v), 12)) for k, v in values.items())))
+        if key not in self._mesh_errors:
+            fine = SkiLoadExperiment(self.ski, self.steps, self.measured_at, edge_deg=self.edge_deg,
+                                     elements=MESH_REFINEMENT * self.elements)
+            try:
+                d = self.predict(values, effects) - fine.predict(values, effects)
+                self._mesh_errors[key] = 2.0 * float(np.sqrt(np.mean(d ** 2)))
+            except ConvergenceError:
+                self._mesh_errors[key] = float(self.model_error)
+        return self._mesh_errors[key]
 
     def features(self, values, effects) -> dict[str, np.ndarray]:
         x = np.concatenate([self.measured_at[l][0] for l in self.measured_loads])
