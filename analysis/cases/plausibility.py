@@ -96,6 +96,8 @@ QUANTITIES: dict[str, Quantity] = {
     "sidecut_radius": Quantity("sidecut radius", "m", 3.0, 100.0, (MM, CM)),
     "sidecut_depth": Quantity("sidecut depth", "m", 0.001, 0.1, (MM, CM)),
     "contact_length": Quantity("contact length", "m", 0.3, 3.0, (MM, CM)),
+    # one run's surveyed track of a few carved turns (docs/cases.md, turn_track; Mössner, Sec. 4.3.1)
+    "track_extent": Quantity("extent of a run's track", "m", 0.5, 1000.0, (MM, CM)),
 }
 
 
@@ -173,6 +175,22 @@ def _turn_track(case) -> None:
     check_degrees_column(runs, "edge_deg")
     if "speed" in runs:
         check_column("speed", runs, "speed")
+    _track_extent(case.table("tracks"))
+
+
+def _track_extent(tracks) -> None:
+    """The largest extent of one run's track along x or y (metres; in mm a track of 40 m spans 40000)."""
+    run = np.asarray(tracks["run"])
+    worst = None   # (extent [m], column, run)
+    for r in np.unique(run):
+        rows = np.flatnonzero(run == r)
+        for column in ("x", "y"):
+            values = np.asarray(tracks[column], dtype=float)[rows]
+            values = values[np.isfinite(values)]
+            if values.size >= 2 and (worst is None or np.ptp(values) > worst[0]):
+                worst = (float(np.ptp(values)), column, r)
+    if worst is not None:
+        check_value("track_extent", worst[0], path=tracks.path, column=worst[1], name=f"run {worst[2]}")
 
 
 def check_ski_table(ski) -> None:

@@ -11,7 +11,8 @@ and file lines, everything that would otherwise spoil the result:
   coordinates: a note); an image point digitized twice in one frame and
   camera is dropped (both copies: nothing is guessed);
 - NaN image coordinates (not digitized) are dropped;
-- with ``cameras`` given, observations of other cameras are dropped.
+- with ``cameras`` given, observations of other cameras are dropped; a name in
+  ``cameras`` that no row of data.images has is an error (a typo is never ignored).
 
 The rest of the recording is always returned; the problems come back as
 :class:`~analysis.dlt.issues.Issue` objects.  :func:`write_dlt_case` writes a
@@ -105,6 +106,13 @@ def read_dlt_case(folder: str | Path, *, cameras: Sequence[str] | None = None) -
 
     if cameras is not None:
         allowed = set(cameras)
+        present = sorted(set(camera))
+        unknown = [c for c in dict.fromkeys(str(c) for c in cameras) if c not in present]
+        if unknown:
+            raise CaseError(f"camera{'s' if len(unknown) > 1 else ''} {', '.join(unknown)} asked for "
+                            f"{'are' if len(unknown) > 1 else 'is'} not in the recording; its cameras: "
+                            f"{', '.join(present)} (check the spelling of the camera names)", path=im.path,
+                            column="camera")
         for cam in sorted(set(camera[keep]) - allowed):
             sel = np.flatnonzero(keep & (camera == cam))
             issues.append(Issue("unknown_camera", f"camera {cam}: not among the cameras {sorted(allowed)}; its "

@@ -74,7 +74,9 @@ def _calibration_options(p: argparse.ArgumentParser) -> None:
     g.add_argument("--dlt-p", type=float, help="csaps-style p in (0, 1] instead of --dlt-lam")
     g.add_argument("--outliers", type=float, metavar="Z",
                    help="with --smooth-dlt: drop frames whose parameters are more than Z robust SDs off")
-    g.add_argument("--cameras", metavar="NAMES", help="the cameras of the recording; others are reported and ignored")
+    g.add_argument("--cameras", metavar="NAMES",
+                   help="the cameras to use, comma separated; others are reported and ignored "
+                        "(a name not in the recording is an error)")
     g.add_argument("--frame-rate", type=float, help="frames per second (default: [known] frame_rate of the case)")
     g.add_argument("--sigma-px", type=float, help="digitization noise in image units (default: [noise] sigma_px)")
 

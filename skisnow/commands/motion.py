@@ -5,7 +5,7 @@ import sys
 from pathlib import Path
 
 from skisnow.commands import add_group, add_output_arguments
-from skisnow.output import check_file, output_folder, refuse_existing, write_json
+from skisnow.output import check_file, planned_folder, refuse_existing, write_json
 
 
 def register(subparsers) -> None:
@@ -49,14 +49,15 @@ def run_skid(args) -> int:
     from analysis.motion.slope import SlopePlane
 
     check_file(args.json, "--json", parents=args.parents)
-    out = output_folder(args.output, "skid", parents=args.parents)
+    out = planned_folder(args.output, "skid", parents=args.parents)
     json_path = Path(args.json) if args.json else out / "skid.json"
     targets = [json_path, out / "skid_frames.csv", out / "skid_turns.csv", out / "skid.png"]
     refuse_existing(targets, args.overwrite)
-    points = SkiPoints.read(args.points)
+    points = SkiPoints.read(args.points)   # read and analysed before any folder is made
     slope = SlopePlane.from_inclination(args.slope_deg, args.fall_azimuth_deg) if args.slope_deg is not None else None
     res = SkidAnalysis(slope=slope, sigma=args.sigma, degree=5 if args.sigma else 3,
                        min_turn_duration=args.min_turn, trim=args.trim).run(points)
+    out.mkdir(parents=True, exist_ok=True)
     write_table(out / "skid_frames.csv", res.columns(), overwrite=args.overwrite,
                 comments=["alpha_deg: ski axis to direction of travel, counter-clockwise positive; "
                           "area_cm2_per_cm: shear-off area per cm of track (Mössner, Sec. 6.4)"])
@@ -89,10 +90,10 @@ def run_knee(args) -> int:
     from analysis.motion.segments import planar_skier, read_inertial_parameters
 
     check_file(args.json, "--json", parents=args.parents)
-    out = output_folder(args.output, "knee", parents=args.parents)
+    out = planned_folder(args.output, "knee", parents=args.parents)
     json_path = Path(args.json) if args.json else out / "knee.json"
     refuse_existing([json_path, out / "knee.csv", out / "knee.png"], args.overwrite)
-    if args.anthropometry:
+    if args.anthropometry:   # read and analysed before any folder is made
         model = Anthropometry.read(args.anthropometry).skier()
     else:
         model = planar_skier(read_inertial_parameters(args.inertia), ski_front=args.ski_front, ski_rear=args.ski_rear)
@@ -100,6 +101,7 @@ def run_knee(args) -> int:
     facing = 1.0 if args.facing == "+x" else -1.0
     loads = InverseDynamics(model, sigma=args.sigma, degree=args.degree, trim=args.trim, facing=facing).run(landmarks)
     knee = loads.knee()
+    out.mkdir(parents=True, exist_ok=True)
     write_table(out / "knee.csv", knee.columns(), overwrite=args.overwrite,
                 comments=["knee loads of the thigh on the shank in the shank frame (Mössner, Fig. 3.5): shear anterior +, "
                           "compression along the shank (negative = compressive), moment extensor -; "

@@ -138,6 +138,16 @@ def test_radian_edge_angles_in_a_snow_test(tmp_path, capsys, option, name):
     assert not out.exists()
 
 
+def test_track_coordinates_in_millimetres(tmp_path, capsys, no_solve):
+    case = copy_case(TRACK, tmp_path)
+    scaled_csv(TRACK / "tracks.csv", case / "mm.csv", "x", 1e3)
+    scaled_csv(case / "mm.csv", case / "tracks.csv", "y", 1e3)
+    assert main(["diagnose", str(case), "--quiet"]) == 2
+    line = one_line_error(capsys)
+    assert "tracks.csv" in line and ("column 'x'" in line or "column 'y'" in line), line
+    assert "extent of a run's track" in line and "millimetres: give metres" in line
+
+
 def test_declared_noise_far_below_the_misfit_names_the_column(tmp_path, capsys):
     case = copy_case(POINTMASS / "straight_run_synthetic", tmp_path)
     toml = case / "case.toml"
@@ -164,7 +174,35 @@ def test_unknown_control_point_in_exclude(capsys):
     assert "--exclude G9999: the case has no point 'G9999'" in one_line_error(capsys)
 
 
+def test_unknown_camera_in_cameras(capsys):
+    case = ROOT / "analysis" / "dlt" / "data" / "demo"
+    assert main(["dlt", "calibrate", str(case), "--cameras", "cam1,cam3", "--no-plots"]) == 2
+    line = one_line_error(capsys)
+    assert "camera cam3 asked for is not in the recording" in line and "its cameras: cam1, cam2" in line
+
+
 # -- files and folders ------------------------------------------------------------------------------
+
+MOTION = ROOT / "tests" / "data" / "motion"
+
+
+@pytest.mark.parametrize("command, data, extra", [
+    ("skid", "ski_points.csv", ["--slope-deg", "16"]),
+    ("knee", "landmarks.csv", ["--anthropometry", str(MOTION / "anthropometry.csv")]),
+])
+def test_motion_bad_input_leaves_no_output_folder(tmp_path, capsys, command, data, extra):
+    """A malformed input (text in a coordinate column) is an error before the output folder exists."""
+    bad = tmp_path / data
+    rows = [line for line in (MOTION / data).read_text().splitlines() if not line.startswith("#")]
+    rows[1] = ",".join(rows[1].split(",")[:-1] + ["oops"])   # the first data row's last coordinate
+    bad.write_text("\n".join(rows) + "\n")
+    out = tmp_path / "out"
+    assert main(["motion", command, str(bad), *extra, "--output", str(out)]) == 2
+    line = one_line_error(capsys)
+    assert data in line and "line 2" in line and "oops" in line, line
+    assert not out.exists()
+
+
 
 def test_fmu_build_into_a_file_is_one_line_without_traceback(tmp_path):
     target = tmp_path / "a_file"
