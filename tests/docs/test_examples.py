@@ -17,19 +17,26 @@ bundled ``data`` folder of the checkout at its relative path
 blocks run there in order, so a later block may use what an earlier one wrote.
 Shell blocks run in bash (``set -eo pipefail``) with ``skisnow`` and ``python``
 on PATH meaning this interpreter with the checkout importable; in ```console
-blocks only the ``$ `` lines are commands.  Python blocks run in this process
+blocks only the ``$ `` lines are commands.  A ``skisnow`` command of a shell block
+runs, like a Python block, in a forked child of the test process (``skisnow.cli.main``
+with the command's arguments, working directory, environment and standard streams;
+see :class:`CommandServer`), so it pays no interpreter start and imports; when this
+process cannot fork (threads), it runs as ``python -m skisnow``.  Python blocks run in this process
 in a forked child of the test process, in a fresh namespace (tracebacks show the
 document's line numbers), so what an example registers does not leak into other tests.
 """
 from __future__ import annotations
 
+import json
 import os
 import re
 import select
 import shutil
 import signal
+import socket
 import subprocess
 import sys
+import tempfile
 import textwrap
 import threading
 import time
@@ -142,10 +149,11 @@ def workspaces(tmp_path_factory):
     root = tmp_path_factory.mktemp("doc-examples")
     bin_ = root / "bin"
     bin_.mkdir()
-    for name, command in (("skisnow", f'exec "{sys.executable}" -m skisnow "$@"'),
-                          ("python", f'exec "{sys.executable}" "$@"'), ("python3", f'exec "{sys.executable}" "$@"')):
+    for name, command in (("python", f'exec "{sys.executable}" "$@"'), ("python3", f'exec "{sys.executable}" "$@"')):
         (bin_ / name).write_text(f"#!/bin/sh\n{command}\n")
         (bin_ / name).chmod(0o755)
+    (bin_ / "skisnow").write_text(f"#!{sys.executable} -SE\n{CLIENT}")
+    (bin_ / "skisnow").chmod(0o755)
     spaces: dict[Path, Workspace] = {}
 
     def get(document: Path) -> Workspace:
@@ -153,6 +161,123 @@ def workspaces(tmp_path_factory):
             spaces[document] = Workspace(root, document)
         return spaces[document]
     return get
+
+
+#: The ``skisnow`` on a shell block's PATH: hands its arguments, working directory, environment
+#: and standard streams to the :class:`CommandServer` of the test process, whose forked child
+#: runs the command; without a server (the variable unset) it is ``python -m skisnow``.
+CLIENT = f'''import os, socket, sys
+address = os.environ.get("SKISNOW_DOC_SERVER")
+if not address:
+    os.execv({sys.executable!r}, [{sys.executable!r}, "-m", "skisnow", *sys.argv[1:]])
+import json
+request = json.dumps({{"argv": sys.argv[1:], "cwd": os.getcwd(), "env": dict(os.environ)}}).encode()
+with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as conn:
+    conn.connect(address)
+    socket.send_fds(conn, [len(request).to_bytes(8, "big") + request], [0, 1, 2])
+    status = conn.recv(16)
+sys.exit(int(status) if status else 1)
+'''
+
+
+class CommandServer:
+    """Runs the ``skisnow`` commands of one shell block in forked children of this process.
+
+    The ``skisnow`` client (:data:`CLIENT`) connects to a Unix socket and sends the
+    command; the child takes over the client's standard streams, working directory and
+    environment, runs ``skisnow.cli.main`` as ``python -m skisnow`` would (exit code,
+    ``SystemExit`` of argparse, a traceback and exit 1 for a crash) and never returns.
+    The child's imports and registries are its own: nothing leaks into the tests.
+    """
+
+    def __init__(self):
+        self.folder = tempfile.mkdtemp(prefix="srv", dir="/tmp")   # short: AF_UNIX paths are limited
+        self.address = os.path.join(self.folder, "s")
+        self.listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        self.listener.bind(self.address)
+        self.listener.listen(8)
+
+    def close(self) -> None:
+        self.listener.close()
+        shutil.rmtree(self.folder, ignore_errors=True)
+
+    def serve(self, proc: subprocess.Popen, deadline: float) -> None:
+        """Answer the client until ``proc`` (the block's shell) ends."""
+        while proc.poll() is None:
+            if time.monotonic() > deadline:
+                proc.kill()
+                proc.wait()
+                raise TimeoutError
+            ready, _, _ = select.select([self.listener], [], [], 0.05)
+            if ready:
+                conn, _ = self.listener.accept()
+                with conn:
+                    self._answer(conn, deadline)
+
+    def _answer(self, conn: socket.socket, deadline: float) -> None:
+        data, fds, _, _ = socket.recv_fds(conn, 1 << 20, 3)
+        while len(data) < 8 or len(data) < 8 + int.from_bytes(data[:8], "big"):
+            more = conn.recv(1 << 20)
+            if not more:
+                raise ConnectionError("the skisnow client hung up")
+            data += more
+        request = json.loads(data[8:8 + int.from_bytes(data[:8], "big")])
+        sys.stdout.flush()
+        sys.stderr.flush()
+        pid = os.fork()
+        if pid == 0:
+            self._child(request, fds, conn)
+        for fd in fds:
+            os.close(fd)
+        while True:   # the shell waits for its skisnow, so one command runs at a time
+            done, status = os.waitpid(pid, os.WNOHANG)
+            if done:
+                break
+            if time.monotonic() > deadline:
+                os.kill(pid, signal.SIGKILL)
+                os.waitpid(pid, 0)
+                raise TimeoutError
+            time.sleep(0.01)
+        code = os.waitstatus_to_exitcode(status)
+        conn.sendall(str(code if code >= 0 else 128 - code).encode())
+
+    def _child(self, request: dict, fds: list[int], conn: socket.socket) -> None:
+        code = 1
+        try:
+            self.listener.close()
+            conn.close()
+            for target, fd in enumerate(fds):
+                os.dup2(fd, target)
+                os.close(fd)
+            os.chdir(request["cwd"])
+            os.environ.clear()
+            os.environ.update(request["env"])
+            sys.stdin = open(0, closefd=False)
+            sys.stdout = open(1, "w", closefd=False)
+            sys.stderr = open(2, "w", closefd=False)
+            sys.argv = [str(Path(sys.executable).parent / "skisnow"), *request["argv"]]
+            import warnings   # as in a fresh interpreter, not as pytest records them
+            warnings.resetwarnings()
+            for category in (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning):
+                warnings.simplefilter("ignore", category)
+            warnings.showwarning = warnings._showwarning_orig
+            warnings._showwarnmsg_impl = lambda msg: sys.stderr.write(warnings._formatwarnmsg(msg))
+            from skisnow.cli import main
+            code = main(request["argv"])
+        except SystemExit as exc:
+            code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
+            if exc.code is not None and not isinstance(exc.code, int):
+                print(exc.code, file=sys.stderr)
+        except BaseException:
+            traceback.print_exc()
+            code = 1
+        finally:
+            for stream in (sys.stdout, sys.stderr):
+                try:
+                    stream.flush()
+                except BaseException:
+                    pass
+            os._exit(int(code or 0))
 
 
 def shell_script(block: Block) -> str:
@@ -173,14 +298,39 @@ def run_block(block: Block, space: Workspace) -> None:
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text(block.text, encoding="utf-8")
     elif block.language in SHELL:
-        env = dict(os.environ, PATH=f"{space.bin}{os.pathsep}{os.environ.get('PATH', '')}", MPLBACKEND="Agg",
-                   PYTHONPATH=os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p))
-        proc = subprocess.run(["bash", "-c", "set -eo pipefail\n" + shell_script(block)], cwd=space.path, env=env,
-                              capture_output=True, text=True, timeout=TIMEOUT)
-        assert proc.returncode == 0, (f"{block.id}: exit code {proc.returncode}\n--- stdout\n{proc.stdout[-3000:]}"
-                                      f"\n--- stderr\n{proc.stderr[-3000:]}")
+        run_shell(block, space)
     else:
         run_python(block, space)
+
+
+def run_shell(block: Block, space: Workspace) -> None:
+    """Run a shell block in bash; its ``skisnow`` commands in forked children when this process can fork."""
+    env = dict(os.environ, PATH=f"{space.bin}{os.pathsep}{os.environ.get('PATH', '')}", MPLBACKEND="Agg",
+               PYTHONPATH=os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p))
+    env.pop("SKISNOW_DOC_SERVER", None)
+    server = CommandServer() if hasattr(os, "fork") and threading.active_count() == 1 else None
+    if server is not None:
+        env["SKISNOW_DOC_SERVER"] = server.address
+    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
+        try:
+            proc = subprocess.Popen(["bash", "-c", "set -eo pipefail\n" + shell_script(block)], cwd=space.path,
+                                    env=env, stdin=subprocess.DEVNULL, stdout=out, stderr=err)
+            deadline = time.monotonic() + TIMEOUT
+            if server is not None:
+                server.serve(proc, deadline)
+            proc.wait(max(0.0, deadline - time.monotonic()))
+        except (TimeoutError, subprocess.TimeoutExpired):
+            proc.kill()
+            proc.wait()
+            pytest.fail(f"{block.id}: still running after {TIMEOUT} s")
+        finally:
+            if server is not None:
+                server.close()
+        out.seek(0)
+        err.seek(0)
+        stdout, stderr = out.read().decode(errors="replace"), err.read().decode(errors="replace")
+    assert proc.returncode == 0, (f"{block.id}: exit code {proc.returncode}\n--- stdout\n{stdout[-3000:]}"
+                                  f"\n--- stderr\n{stderr[-3000:]}")
 
 
 def run_python(block: Block, space: Workspace) -> None:
@@ -300,3 +450,22 @@ def test_a_failing_example_fails_and_names_its_line(tmp_path, workspaces):
     assert "SKISNOW_DOC_TEST" not in os.environ
     with pytest.raises(AssertionError, match=r"bad.md:9: exit code 1"):
         run_block(shell, space)
+
+
+def test_skisnow_commands_of_shell_blocks_run_as_in_a_new_process(tmp_path, workspaces):
+    """The command server's paths: output and working directory of the command, argparse's exit
+    code, a one-line error with exit code 2, and the environment of the block."""
+    from skisnow import __version__
+    doc = tmp_path / "cli.md"
+    doc.write_text("```bash\nmkdir sub && cd sub && SKISNOW_DOC_X=1 skisnow --version > version.txt\n```\n\n"
+                   "```bash\nskisnow no-such-command\n```\n\n```bash\nskisnow friction fit no/such/case\n```\n",
+                   encoding="utf-8")
+    good, usage, error = blocks_of(doc)
+    space = workspaces(doc)
+    run_block(good, space)
+    assert __version__ in (space.path / "sub" / "version.txt").read_text()
+    with pytest.raises(AssertionError, match=r"(?s)cli.md:5: exit code 2.*invalid choice"):
+        run_block(usage, space)
+    with pytest.raises(AssertionError, match=r"(?s)cli.md:9: exit code 2.*skisnow: error: .*no/such/case"):
+        run_block(error, space)
+    assert "SKISNOW_DOC_X" not in os.environ
