@@ -18,16 +18,15 @@ blocks run there in order, so a later block may use what an earlier one wrote.
 Shell blocks run in bash (``set -eo pipefail``) with ``skisnow`` and ``python``
 on PATH meaning this interpreter with the checkout importable; in ```console
 blocks only the ``$ `` lines are commands.  A ``skisnow`` command of a shell block
-runs, like a Python block, in a forked child of the test process (``skisnow.cli.main``
-with the command's arguments, working directory, environment and standard streams;
-see :class:`CommandServer`), so it pays no interpreter start and imports; when this
-process cannot fork (threads), it runs as ``python -m skisnow``.  Python blocks run in this process
+runs in a forked child of one server interpreter that imported numpy, scipy, Exudyn
+and the checkout once (tests/docs/command_server.py: ``skisnow.cli.main`` with the
+command's arguments, working directory, environment and standard streams), so it
+pays no interpreter start and imports; without the server it is ``python -m skisnow``.  Python blocks run in this process
 in a forked child of the test process, in a fresh namespace (tracebacks show the
 document's line numbers), so what an example registers does not leak into other tests.
 """
 from __future__ import annotations
 
-import json
 import os
 import re
 import select
@@ -45,6 +44,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+
+import command_server
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
@@ -122,13 +123,14 @@ DATA_FOLDERS = _data_folders()
 class Workspace:
     """A document's working directory and how far its blocks have run."""
 
-    def __init__(self, root: Path, document: Path):
+    def __init__(self, root: Path, document: Path, server=lambda: None):
         name = document.relative_to(ROOT).as_posix() if document.is_relative_to(ROOT) else document.name
         self.path = root / name.replace("/", "__")
         self.path.mkdir()
         for rel in DATA_FOLDERS:
             shutil.copytree(ROOT / rel, self.path / rel, ignore=shutil.ignore_patterns("__pycache__"))
         self.bin = root / "bin"
+        self.server = server   # () -> the address of the command server (None: python -m skisnow)
         self.done: set[int] = set()
 
 
@@ -152,132 +154,48 @@ def workspaces(tmp_path_factory):
     for name, command in (("python", f'exec "{sys.executable}" "$@"'), ("python3", f'exec "{sys.executable}" "$@"')):
         (bin_ / name).write_text(f"#!/bin/sh\n{command}\n")
         (bin_ / name).chmod(0o755)
-    (bin_ / "skisnow").write_text(f"#!{sys.executable} -SE\n{CLIENT}")
-    (bin_ / "skisnow").chmod(0o755)
+    for name, mode in (("skisnow", "skisnow"), ("doc-python", "python")):
+        client = command_server.CLIENT.format(python=sys.executable, mode=mode, run=command_server.RUN)
+        (bin_ / name).write_text(f"#!{sys.executable} -SE\n{client}")
+        (bin_ / name).chmod(0o755)
+    started: list = []
+
+    def server() -> str | None:
+        """The command server's address, started with the first shell block that needs it."""
+        if not started:
+            started.append(_start_command_server(root))
+        return None if started[0] is None else started[0].address
     spaces: dict[Path, Workspace] = {}
 
     def get(document: Path) -> Workspace:
         if document not in spaces:
-            spaces[document] = Workspace(root, document)
+            spaces[document] = Workspace(root, document, server)
         return spaces[document]
-    return get
+    yield get
+    if started and started[0] is not None:
+        started[0].terminate()
+        started[0].wait(30)
+        started[0].stdout.close()
+        shutil.rmtree(started[0].folder, ignore_errors=True)
 
 
-#: The ``skisnow`` on a shell block's PATH: hands its arguments, working directory, environment
-#: and standard streams to the :class:`CommandServer` of the test process, whose forked child
-#: runs the command; without a server (the variable unset) it is ``python -m skisnow``.
-CLIENT = f'''import os, socket, sys
-address = os.environ.get("SKISNOW_DOC_SERVER")
-if not address:
-    os.execv({sys.executable!r}, [{sys.executable!r}, "-m", "skisnow", *sys.argv[1:]])
-import json
-request = json.dumps({{"argv": sys.argv[1:], "cwd": os.getcwd(), "env": dict(os.environ)}}).encode()
-with socket.socket(socket.AF_UNIX, socket.SOCK_STREAM) as conn:
-    conn.connect(address)
-    socket.send_fds(conn, [len(request).to_bytes(8, "big") + request], [0, 1, 2])
-    status = conn.recv(16)
-sys.exit(int(status) if status else 1)
-'''
-
-
-class CommandServer:
-    """Runs the ``skisnow`` commands of one shell block in forked children of this process.
-
-    The ``skisnow`` client (:data:`CLIENT`) connects to a Unix socket and sends the
-    command; the child takes over the client's standard streams, working directory and
-    environment, runs ``skisnow.cli.main`` as ``python -m skisnow`` would (exit code,
-    ``SystemExit`` of argparse, a traceback and exit 1 for a crash) and never returns.
-    The child's imports and registries are its own: nothing leaks into the tests.
-    """
-
-    def __init__(self):
-        self.folder = tempfile.mkdtemp(prefix="srv", dir="/tmp")   # short: AF_UNIX paths are limited
-        self.address = os.path.join(self.folder, "s")
-        self.listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
-        self.listener.bind(self.address)
-        self.listener.listen(8)
-
-    def close(self) -> None:
-        self.listener.close()
-        shutil.rmtree(self.folder, ignore_errors=True)
-
-    def serve(self, proc: subprocess.Popen, deadline: float) -> None:
-        """Answer the client until ``proc`` (the block's shell) ends."""
-        while proc.poll() is None:
-            if time.monotonic() > deadline:
-                proc.kill()
-                proc.wait()
-                raise TimeoutError
-            ready, _, _ = select.select([self.listener], [], [], 0.05)
-            if ready:
-                conn, _ = self.listener.accept()
-                with conn:
-                    self._answer(conn, deadline)
-
-    def _answer(self, conn: socket.socket, deadline: float) -> None:
-        data, fds, _, _ = socket.recv_fds(conn, 1 << 20, 3)
-        while len(data) < 8 or len(data) < 8 + int.from_bytes(data[:8], "big"):
-            more = conn.recv(1 << 20)
-            if not more:
-                raise ConnectionError("the skisnow client hung up")
-            data += more
-        request = json.loads(data[8:8 + int.from_bytes(data[:8], "big")])
-        sys.stdout.flush()
-        sys.stderr.flush()
-        pid = os.fork()
-        if pid == 0:
-            self._child(request, fds, conn)
-        for fd in fds:
-            os.close(fd)
-        while True:   # the shell waits for its skisnow, so one command runs at a time
-            done, status = os.waitpid(pid, os.WNOHANG)
-            if done:
-                break
-            if time.monotonic() > deadline:
-                os.kill(pid, signal.SIGKILL)
-                os.waitpid(pid, 0)
-                raise TimeoutError
-            time.sleep(0.01)
-        code = os.waitstatus_to_exitcode(status)
-        conn.sendall(str(code if code >= 0 else 128 - code).encode())
-
-    def _child(self, request: dict, fds: list[int], conn: socket.socket) -> None:
-        code = 1
-        try:
-            self.listener.close()
-            conn.close()
-            for target, fd in enumerate(fds):
-                os.dup2(fd, target)
-                os.close(fd)
-            os.chdir(request["cwd"])
-            os.environ.clear()
-            os.environ.update(request["env"])
-            sys.stdin = open(0, closefd=False)
-            sys.stdout = open(1, "w", closefd=False)
-            sys.stderr = open(2, "w", closefd=False)
-            sys.argv = [str(Path(sys.executable).parent / "skisnow"), *request["argv"]]
-            import warnings   # as in a fresh interpreter, not as pytest records them
-            warnings.resetwarnings()
-            for category in (DeprecationWarning, PendingDeprecationWarning, ImportWarning, ResourceWarning):
-                warnings.simplefilter("ignore", category)
-            warnings.showwarning = warnings._showwarning_orig
-            warnings._showwarnmsg_impl = lambda msg: sys.stderr.write(warnings._formatwarnmsg(msg))
-            from skisnow.cli import main
-            code = main(request["argv"])
-        except SystemExit as exc:
-            code = exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 1)
-            if exc.code is not None and not isinstance(exc.code, int):
-                print(exc.code, file=sys.stderr)
-        except BaseException:
-            traceback.print_exc()
-            code = 1
-        finally:
-            for stream in (sys.stdout, sys.stderr):
-                try:
-                    stream.flush()
-                except BaseException:
-                    pass
-            os._exit(int(code or 0))
+def _start_command_server(root: Path) -> subprocess.Popen | None:
+    """The server of the shell blocks' ``skisnow`` commands (tests/docs/command_server.py), ready."""
+    if not hasattr(os, "fork") or not hasattr(socket, "send_fds"):
+        return None
+    folder = tempfile.mkdtemp(prefix="skisnow-doc-", dir="/tmp")   # short: Unix socket paths are limited
+    address = os.path.join(folder, "socket")
+    env = dict(os.environ, MPLBACKEND="Agg",
+               PYTHONPATH=os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p))
+    proc = subprocess.Popen([sys.executable, command_server.__file__, address], cwd=root, env=env,
+                            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, text=True)
+    if proc.stdout.readline().strip() != "ready":
+        proc.wait(60)
+        shutil.rmtree(folder, ignore_errors=True)
+        return None
+    proc.address = address
+    proc.folder = folder
+    return proc
 
 
 def shell_script(block: Block) -> str:
@@ -304,40 +222,24 @@ def run_block(block: Block, space: Workspace) -> None:
 
 
 def run_shell(block: Block, space: Workspace) -> None:
-    """Run a shell block in bash; its ``skisnow`` commands in forked children when this process can fork."""
     env = dict(os.environ, PATH=f"{space.bin}{os.pathsep}{os.environ.get('PATH', '')}", MPLBACKEND="Agg",
                PYTHONPATH=os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p))
     env.pop("SKISNOW_DOC_SERVER", None)
-    server = CommandServer() if hasattr(os, "fork") and threading.active_count() == 1 else None
-    if server is not None:
-        env["SKISNOW_DOC_SERVER"] = server.address
-    with tempfile.TemporaryFile() as out, tempfile.TemporaryFile() as err:
-        try:
-            proc = subprocess.Popen(["bash", "-c", "set -eo pipefail\n" + shell_script(block)], cwd=space.path,
-                                    env=env, stdin=subprocess.DEVNULL, stdout=out, stderr=err)
-            deadline = time.monotonic() + TIMEOUT
-            if server is not None:
-                server.serve(proc, deadline)
-            proc.wait(max(0.0, deadline - time.monotonic()))
-        except (TimeoutError, subprocess.TimeoutExpired):
-            proc.kill()
-            proc.wait()
-            pytest.fail(f"{block.id}: still running after {TIMEOUT} s")
-        finally:
-            if server is not None:
-                server.close()
-        out.seek(0)
-        err.seek(0)
-        stdout, stderr = out.read().decode(errors="replace"), err.read().decode(errors="replace")
-    assert proc.returncode == 0, (f"{block.id}: exit code {proc.returncode}\n--- stdout\n{stdout[-3000:]}"
-                                  f"\n--- stderr\n{stderr[-3000:]}")
+    address = space.server() if re.search(r"\bskisnow(?![-\w.])", block.text) else None
+    if address is not None:
+        env["SKISNOW_DOC_SERVER"] = address
+    proc = subprocess.run(["bash", "-c", "set -eo pipefail\n" + shell_script(block)], cwd=space.path, env=env,
+                          capture_output=True, text=True, timeout=TIMEOUT)
+    assert proc.returncode == 0, (f"{block.id}: exit code {proc.returncode}\n--- stdout\n{proc.stdout[-3000:]}"
+                                  f"\n--- stderr\n{proc.stderr[-3000:]}")
 
 
 def run_python(block: Block, space: Workspace) -> None:
     """Run a Python block in a forked child of this process: a fresh namespace and registries
     (an example that registers an effect or a model leaves this process as it was), the
     already imported modules without the import time of a new interpreter.  A process with
-    threads is not forked (the child could deadlock): a new interpreter runs the block."""
+    threads is not forked (the child could deadlock): a child of the command server
+    (tests/docs/command_server.py), or without it a new interpreter, runs the block."""
     code = compile("\n" * (block.line) + block.text, str(block.document), "exec")   # the document's line numbers
     # forking a process that runs threads (a Dask client or tqdm's monitor left by an earlier test)
     # can deadlock the child: then, as without fork, a fresh interpreter runs the block
@@ -346,9 +248,11 @@ def run_python(block: Block, space: Workspace) -> None:
         script.write_text("\n" * block.line + block.text, encoding="utf-8")
         env = dict(os.environ, MPLBACKEND="Agg",
                    PYTHONPATH=os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p))
-        run = ("import sys; path, name = sys.argv[1:3]; sys.argv = [name]; "
-               "exec(compile(open(path, encoding='utf-8').read(), name, 'exec'), {'__name__': '__main__'})")
-        proc = subprocess.run([sys.executable, "-c", run, str(script), str(block.document)], cwd=space.path,
+        env.pop("SKISNOW_DOC_SERVER", None)
+        address = space.server()   # a forked child of the command server, else a new interpreter
+        if address is not None:
+            env["SKISNOW_DOC_SERVER"] = address
+        proc = subprocess.run([str(space.bin / "doc-python"), str(script), str(block.document)], cwd=space.path,
                               env=env, capture_output=True, text=True, timeout=TIMEOUT)
         assert proc.returncode == 0, (f"{block.id}: the example failed (exit code {proc.returncode})\n"
                                       f"{proc.stderr[-5000:]}")
@@ -462,6 +366,7 @@ def test_skisnow_commands_of_shell_blocks_run_as_in_a_new_process(tmp_path, work
                    encoding="utf-8")
     good, usage, error = blocks_of(doc)
     space = workspaces(doc)
+    assert space.server() is not None or not hasattr(os, "fork")   # the commands below use the server
     run_block(good, space)
     assert __version__ in (space.path / "sub" / "version.txt").read_text()
     with pytest.raises(AssertionError, match=r"(?s)cli.md:5: exit code 2.*invalid choice"):
@@ -469,3 +374,25 @@ def test_skisnow_commands_of_shell_blocks_run_as_in_a_new_process(tmp_path, work
     with pytest.raises(AssertionError, match=r"(?s)cli.md:9: exit code 2.*skisnow: error: .*no/such/case"):
         run_block(error, space)
     assert "SKISNOW_DOC_X" not in os.environ
+
+
+def test_with_threads_python_blocks_run_in_the_command_server(tmp_path, workspaces):
+    """A process with threads does not fork itself: the command server's child runs the block,
+    with the document's line numbers in a traceback."""
+    doc = tmp_path / "threads.md"
+    doc.write_text("```python\nimport os\nopen('pid.txt', 'w').write(str(os.getpid()))\n```\n\n"
+                   "```python\nraise ValueError('boom')\n```\n", encoding="utf-8")
+    good, bad = blocks_of(doc)
+    space = workspaces(doc)
+    assert space.server() is not None or not hasattr(os, "fork")
+    stop = threading.Event()
+    thread = threading.Thread(target=stop.wait)
+    thread.start()
+    try:
+        run_block(good, space)
+        with pytest.raises(AssertionError, match=r'(?s)threads.md:6: the example failed.*threads.md", line 7.*boom'):
+            run_block(bad, space)
+    finally:
+        stop.set()
+        thread.join()
+    assert int((space.path / "pid.txt").read_text()) != os.getpid()
