@@ -5,34 +5,38 @@ The bundled tests' median hardness H = 3.9 N/mm^3 is hard packed snow (abstract 
 0.1 N/mm^3 groomed new snow to 70 N/mm^3 ice), b = c4 H about 2e9 N/m^3, some 300 times
 the soft snow of Sec. 5.2.  The result must be the hard-snow limit of Howe's theory.
 """
+import contextlib
+import io
 import json
 import math
-import os
-import subprocess
-import sys
 from pathlib import Path
 
 import pytest
+
+from skisnow.cli import main
 
 ROOT = Path(__file__).resolve().parents[2]
 DATA = ROOT / "tests" / "data" / "material"
 
 
-def skisnow(cwd, *args):
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(ROOT), os.environ.get("PYTHONPATH", "")]))
-    return subprocess.run([sys.executable, "-m", "skisnow", *args], cwd=cwd, env=env,
-                          capture_output=True, text=True, timeout=300)
+def skisnow(*args) -> str:
+    """The command as ``skisnow ARGS`` runs it (in this process: no interpreter start); its stdout."""
+    out, err = io.StringIO(), io.StringIO()
+    with contextlib.redirect_stdout(out), contextlib.redirect_stderr(err):
+        code = main(list(args))
+    assert code == 0, err.getvalue() + out.getvalue()
+    return out.getvalue()
 
 
 @pytest.fixture(scope="module")
 def chain(tmp_path_factory):
     cwd = tmp_path_factory.mktemp("chain")
-    fit = skisnow(cwd, "material", "snowtest", "--penetration", str(DATA / "penetration.csv"), "--terms", "select",
-                  "--law-json", "law.json", "--shear", str(DATA / "shear.csv"))
-    assert fit.returncode == 0, fit.stderr
-    turn = skisnow(cwd, "turn", "--snow-law", "law.json", "--shear-limit", "150e3", "--json", "--no-plots")
-    assert turn.returncode == 0, turn.stderr + turn.stdout
-    return json.loads((cwd / "law.json").read_text()), json.loads(turn.stdout)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.chdir(cwd)
+        skisnow("material", "snowtest", "--penetration", str(DATA / "penetration.csv"), "--terms", "select",
+                "--law-json", "law.json", "--shear", str(DATA / "shear.csv"))
+        turn = skisnow("turn", "--snow-law", "law.json", "--shear-limit", "150e3", "--json", "--no-plots")
+    return json.loads((cwd / "law.json").read_text()), json.loads(turn)
 
 
 def test_the_fitted_law_carries_the_ski_as_a_pressure_per_area_at_its_hardness(chain):

@@ -1,14 +1,8 @@
 import json
-import subprocess
-import sys
 
 import pytest
 
 from skisnow.cli import main
-
-
-def run_cli(*args):
-    return subprocess.run([sys.executable, "-m", "skisnow", *args], capture_output=True, text=True, timeout=300)
 
 
 def test_turn_json_has_the_documented_keys(capsys, tmp_path):
@@ -68,9 +62,9 @@ def test_a_speed_without_a_carved_turn_says_so(capsys):
     assert out["converged"] is False and "no carved turn" in out["reason"]
 
 
-def test_tables_prints_the_seed_beside_ours(tmp_path):
-    result = run_cli("tables", "--no-refine", "--json", str(tmp_path / "t.json"))
-    assert result.returncode == 0, result.stderr
-    assert "A/9/90" in result.stdout and "(8.75)" in result.stdout
+def test_tables_prints_the_seed_beside_ours(tmp_path, capsys):
+    assert main(["tables", "--no-refine", "--json", str(tmp_path / "t.json")]) == 0
+    stdout = capsys.readouterr().out
+    assert "A/9/90" in stdout and "(8.75)" in stdout
     doc = json.loads((tmp_path / "t.json").read_text())
     assert len(doc["exudyn"]["turns"]) == 12 and len(doc["exudyn"]["schuss"]) == 4

@@ -8,6 +8,7 @@ wide contact, i.e. a small edge angle.  58 deg needs soft snow (k about
 2.3e6 N/m^3, peak about 125 kPa); 250 kPa needs k about 2.6e7 N/m^3 (edge
 angle about 18 deg); on hard snow (k = 1e8) the angle is about 7 deg.
 """
+import functools
 import math
 
 import pytest
@@ -21,6 +22,7 @@ from exudyn_models.solvers import solve_for_edging_torque
 LOAD = BootLoad(2000.0, My=20.0)
 
 
+@functools.lru_cache(maxsize=None)   # brentq returns a point it evaluated: the roots are not solved again
 def solve(log10_k):
     return solve_for_edging_torque(SkiSystem(ski_A(), ElasticSnow(10 ** log10_k), elements=24), LOAD, 55.0)
 
