@@ -120,8 +120,9 @@ def serve(address: str) -> None:
     listener.bind(address)
     listener.listen(16)
     print("ready", flush=True)
+    parent = os.getppid()
     try:
-        while True:
+        while os.getppid() == parent:   # the test process ended without stopping us: stop
             ready, _, _ = select.select([listener], [], [], 0.5)
             while True:   # reap the finished commands (their CPU time counts for the caller)
                 try:
