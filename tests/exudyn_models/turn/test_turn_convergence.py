@@ -17,6 +17,7 @@
   monotone fixed-point map.
 The 12-cell convergence study is benchmarks/study_turn_convergence.py.
 """
+import functools
 import math
 from dataclasses import replace
 
@@ -42,22 +43,35 @@ def tail_twist_deg(sol, phi_deg):
     return math.degrees(sol.twist[0]) - phi_deg
 
 
+# The solutions under a cell's loads, each solved once for the tests of this file that use it
+@functools.lru_cache(maxsize=None)
+def reference(cell, elements: int):
+    """The exact-kinematics reference under the loads of Tab. 5.2's ``cell``."""
+    Fz, phi_deg = LOADS[cell]
+    return ExactKinematicsSki(preset(cell[0]), K, elements=elements).solve(Fz, math.radians(phi_deg))
+
+
+@functools.lru_cache(maxsize=None)
+def exudyn_static(cell, elements: int, penalty: float):
+    """The Exudyn ski under the loads of ``cell`` with the cross-section penalty ``penalty``."""
+    Fz, phi_deg = LOADS[cell]
+    system = SkiSystem(preset(cell[0]), ElasticSnow(K), elements=elements, cross_section_penalty=penalty)
+    return solve_static(system, BootLoad(Fz), math.radians(phi_deg))
+
+
 @pytest.mark.parametrize("cell", [("A", 9.0, 90.0), ("A", 10.0, 90.0), ("B", 10.0, 135.0)],
                          ids=lambda c: f"{c[0]}/{c[1]:g}/{c[2]:g}")
 def test_exudyn_matches_the_exact_kinematics_reference_under_equal_loads(cell):
-    Fz, phi_deg = LOADS[cell]
-    ski = preset(cell[0])
-    ref = ExactKinematicsSki(ski, K, elements=48).solve(Fz, math.radians(phi_deg))
-    system = SkiSystem(ski, ElasticSnow(K), elements=64, cross_section_penalty=CROSS_SECTION_PENALTY)
-    ex = solve_static(system, BootLoad(Fz), math.radians(phi_deg))
+    _, phi_deg = LOADS[cell]
+    ref = reference(cell, 48)
+    ex = exudyn_static(cell, 64, CROSS_SECTION_PENALTY)
     assert ex.running.turn_radius().radius == pytest.approx(ref.radius, rel=0.01)
     assert ex.Mx == pytest.approx(ref.Mx, rel=0.01)
     assert tail_twist_deg(ex, phi_deg) == pytest.approx(math.degrees(ref.theta[0]), rel=0.02)
 
 
 def test_the_reference_is_converged():
-    Fz, phi_deg = LOADS[("A", 10.0, 90.0)]
-    a, b = (ExactKinematicsSki(preset("A"), K, elements=n).solve(Fz, math.radians(phi_deg)) for n in (24, 48))
+    a, b = (reference(("A", 10.0, 90.0), n) for n in (24, 48))
     assert b.radius == pytest.approx(a.radius, rel=5e-4) and b.Mx == pytest.approx(a.Mx, rel=5e-4)
 
 
@@ -65,13 +79,12 @@ def test_unit_cross_section_penalty_softens_torsion_with_refinement():
     # With Exudyn's unit cross-section penalty the ski's tail twist-back grows as the mesh is
     # refined, away from the rigid-section reference (the mechanism: the last test of this file).
     # With rigid sections (the seed's Eq. 5.7) it converges to the reference.
-    Fz, phi_deg = LOADS[("A", 10.0, 90.0)]
-    ski, phi = preset("A"), math.radians(phi_deg)
-    ref = math.degrees(ExactKinematicsSki(ski, K, elements=48).solve(Fz, phi).theta[0])
+    cell = ("A", 10.0, 90.0)
+    _, phi_deg = LOADS[cell]
+    ref = math.degrees(reference(cell, 48).theta[0])
 
     def twist(n, penalty):
-        system = SkiSystem(ski, ElasticSnow(K), elements=n, cross_section_penalty=penalty)
-        return tail_twist_deg(solve_static(system, BootLoad(Fz), phi), phi_deg)
+        return tail_twist_deg(exudyn_static(cell, n, penalty), phi_deg)
 
     soft = [twist(n, 1.0) for n in (32, 128)]
     assert soft[1] / soft[0] > 1.02 and soft[1] / ref > 1.025              # drifts away with refinement
