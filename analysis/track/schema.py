@@ -2,18 +2,19 @@
 registered with :mod:`analysis.cases` for the experiment of :mod:`.experiment`."""
 from __future__ import annotations
 
-from ..cases.plausibility import check_column, check_degrees_column, check_known
+from ..cases.plausibility import check_column, check_degrees_column, check_known, check_track_extent
 from ..cases.schema import KindSpec, Measured, TableSpec, register_kind
 
 
 def check_turn_track(case) -> None:
-    """Ski dimensions, edge angles (degrees) and speeds in their ranges."""
+    """Ski dimensions, edge angles (degrees), speeds and the tracks' extent (metres) in their ranges."""
     for key in ("sidecut_radius", "sidecut_depth", "contact_length"):
         check_known(case, key, key)
     runs = case.table("runs")
     check_degrees_column(runs, "edge_deg")
     if "speed" in runs:
         check_column("speed", runs, "speed")
+    check_track_extent(case.table("tracks"))
 
 
 TURN_TRACK = KindSpec(

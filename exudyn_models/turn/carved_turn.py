@@ -198,7 +198,9 @@ class CarvedTurnSolver:
         if model == "exudyn":
             self.system = self._system(elements)
         else:
-            self.bvp = SeedBVP(ski, snow, g=g, tol=1e-3)
+            # 80 nodes to start: solve_bvp refines to the same tol (the cells of Tab. 5.2-5.4 move by
+            # at most 1.2e-4 relative against 200 starting nodes) at 60 % of the work
+            self.bvp = SeedBVP(ski, snow, g=g, tol=1e-3, nodes=80)
         self._last_q: np.ndarray | None = None
 
     def _system(self, elements: int) -> SkiSystem:
@@ -242,7 +244,7 @@ class CarvedTurnSolver:
         """The static state under (Fz, phi [rad]) on the snow with its stiffness times ``factor``."""
         if self.model == "seed":
             bvp = SeedBVP(self.ski, ScaledSnow(self.snow, factor),
-                          g=self.g, tol=self.bvp.tol)
+                          g=self.g, tol=self.bvp.tol, nodes=self.bvp.nodes)
             bvp._last = self.bvp._last
             return bvp.solve(Fz, phi)
         system = self.system

@@ -17,7 +17,11 @@ bundled ``data`` folder of the checkout at its relative path
 blocks run there in order, so a later block may use what an earlier one wrote.
 Shell blocks run in bash (``set -eo pipefail``) with ``skisnow`` and ``python``
 on PATH meaning this interpreter with the checkout importable; in ```console
-blocks only the ``$ `` lines are commands.  Python blocks run in this process
+blocks only the ``$ `` lines are commands.  A ``skisnow`` command of a shell block
+runs in a forked child of one server interpreter that imported numpy, scipy, Exudyn
+and the checkout once (tests/docs/command_server.py: ``skisnow.cli.main`` with the
+command's arguments, working directory, environment and standard streams), so it
+pays no interpreter start and imports; without the server it is ``python -m skisnow``.  Python blocks run in this process
 in a forked child of the test process, in a fresh namespace (tracebacks show the
 document's line numbers), so what an example registers does not leak into other tests.
 """
@@ -28,8 +32,10 @@ import re
 import select
 import shutil
 import signal
+import socket
 import subprocess
 import sys
+import tempfile
 import textwrap
 import threading
 import time
@@ -38,6 +44,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import pytest
+
+import command_server
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
@@ -115,13 +123,14 @@ DATA_FOLDERS = _data_folders()
 class Workspace:
     """A document's working directory and how far its blocks have run."""
 
-    def __init__(self, root: Path, document: Path):
+    def __init__(self, root: Path, document: Path, server=lambda: None):
         name = document.relative_to(ROOT).as_posix() if document.is_relative_to(ROOT) else document.name
         self.path = root / name.replace("/", "__")
         self.path.mkdir()
         for rel in DATA_FOLDERS:
             shutil.copytree(ROOT / rel, self.path / rel, ignore=shutil.ignore_patterns("__pycache__"))
         self.bin = root / "bin"
+        self.server = server   # () -> the address of the command server (None: python -m skisnow)
         self.done: set[int] = set()
 
 
@@ -142,17 +151,51 @@ def workspaces(tmp_path_factory):
     root = tmp_path_factory.mktemp("doc-examples")
     bin_ = root / "bin"
     bin_.mkdir()
-    for name, command in (("skisnow", f'exec "{sys.executable}" -m skisnow "$@"'),
-                          ("python", f'exec "{sys.executable}" "$@"'), ("python3", f'exec "{sys.executable}" "$@"')):
+    for name, command in (("python", f'exec "{sys.executable}" "$@"'), ("python3", f'exec "{sys.executable}" "$@"')):
         (bin_ / name).write_text(f"#!/bin/sh\n{command}\n")
         (bin_ / name).chmod(0o755)
+    for name, mode in (("skisnow", "skisnow"), ("doc-python", "python")):
+        client = command_server.CLIENT.format(python=sys.executable, mode=mode, run=command_server.RUN)
+        (bin_ / name).write_text(f"#!{sys.executable} -SE\n{client}")
+        (bin_ / name).chmod(0o755)
+    started: list = []
+
+    def server() -> str | None:
+        """The command server's address, started with the first shell block that needs it."""
+        if not started:
+            started.append(_start_command_server(root))
+        return None if started[0] is None else started[0].address
     spaces: dict[Path, Workspace] = {}
 
     def get(document: Path) -> Workspace:
         if document not in spaces:
-            spaces[document] = Workspace(root, document)
+            spaces[document] = Workspace(root, document, server)
         return spaces[document]
-    return get
+    yield get
+    if started and started[0] is not None:
+        started[0].terminate()
+        started[0].wait(30)
+        started[0].stdout.close()
+        shutil.rmtree(started[0].folder, ignore_errors=True)
+
+
+def _start_command_server(root: Path) -> subprocess.Popen | None:
+    """The server of the shell blocks' ``skisnow`` commands (tests/docs/command_server.py), ready."""
+    if not hasattr(os, "fork") or not hasattr(socket, "send_fds"):
+        return None
+    folder = tempfile.mkdtemp(prefix="skisnow-doc-", dir="/tmp")   # short: Unix socket paths are limited
+    address = os.path.join(folder, "socket")
+    env = dict(os.environ, MPLBACKEND="Agg",
+               PYTHONPATH=os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p))
+    proc = subprocess.Popen([sys.executable, command_server.__file__, address], cwd=root, env=env,
+                            stdin=subprocess.DEVNULL, stdout=subprocess.PIPE, text=True)
+    if proc.stdout.readline().strip() != "ready":
+        proc.wait(60)
+        shutil.rmtree(folder, ignore_errors=True)
+        return None
+    proc.address = address
+    proc.folder = folder
+    return proc
 
 
 def shell_script(block: Block) -> str:
@@ -173,21 +216,30 @@ def run_block(block: Block, space: Workspace) -> None:
         target.parent.mkdir(parents=True, exist_ok=True)
         target.write_text(block.text, encoding="utf-8")
     elif block.language in SHELL:
-        env = dict(os.environ, PATH=f"{space.bin}{os.pathsep}{os.environ.get('PATH', '')}", MPLBACKEND="Agg",
-                   PYTHONPATH=os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p))
-        proc = subprocess.run(["bash", "-c", "set -eo pipefail\n" + shell_script(block)], cwd=space.path, env=env,
-                              capture_output=True, text=True, timeout=TIMEOUT)
-        assert proc.returncode == 0, (f"{block.id}: exit code {proc.returncode}\n--- stdout\n{proc.stdout[-3000:]}"
-                                      f"\n--- stderr\n{proc.stderr[-3000:]}")
+        run_shell(block, space)
     else:
         run_python(block, space)
+
+
+def run_shell(block: Block, space: Workspace) -> None:
+    env = dict(os.environ, PATH=f"{space.bin}{os.pathsep}{os.environ.get('PATH', '')}", MPLBACKEND="Agg",
+               PYTHONPATH=os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p))
+    env.pop("SKISNOW_DOC_SERVER", None)
+    address = space.server() if re.search(r"\bskisnow(?![-\w.])", block.text) else None
+    if address is not None:
+        env["SKISNOW_DOC_SERVER"] = address
+    proc = subprocess.run(["bash", "-c", "set -eo pipefail\n" + shell_script(block)], cwd=space.path, env=env,
+                          capture_output=True, text=True, timeout=TIMEOUT)
+    assert proc.returncode == 0, (f"{block.id}: exit code {proc.returncode}\n--- stdout\n{proc.stdout[-3000:]}"
+                                  f"\n--- stderr\n{proc.stderr[-3000:]}")
 
 
 def run_python(block: Block, space: Workspace) -> None:
     """Run a Python block in a forked child of this process: a fresh namespace and registries
     (an example that registers an effect or a model leaves this process as it was), the
     already imported modules without the import time of a new interpreter.  A process with
-    threads is not forked (the child could deadlock): a new interpreter runs the block."""
+    threads is not forked (the child could deadlock): a child of the command server
+    (tests/docs/command_server.py), or without it a new interpreter, runs the block."""
     code = compile("\n" * (block.line) + block.text, str(block.document), "exec")   # the document's line numbers
     # forking a process that runs threads (a Dask client or tqdm's monitor left by an earlier test)
     # can deadlock the child: then, as without fork, a fresh interpreter runs the block
@@ -196,9 +248,11 @@ def run_python(block: Block, space: Workspace) -> None:
         script.write_text("\n" * block.line + block.text, encoding="utf-8")
         env = dict(os.environ, MPLBACKEND="Agg",
                    PYTHONPATH=os.pathsep.join(p for p in (str(ROOT), os.environ.get("PYTHONPATH")) if p))
-        run = ("import sys; path, name = sys.argv[1:3]; sys.argv = [name]; "
-               "exec(compile(open(path, encoding='utf-8').read(), name, 'exec'), {'__name__': '__main__'})")
-        proc = subprocess.run([sys.executable, "-c", run, str(script), str(block.document)], cwd=space.path,
+        env.pop("SKISNOW_DOC_SERVER", None)
+        address = space.server()   # a forked child of the command server, else a new interpreter
+        if address is not None:
+            env["SKISNOW_DOC_SERVER"] = address
+        proc = subprocess.run([str(space.bin / "doc-python"), str(script), str(block.document)], cwd=space.path,
                               env=env, capture_output=True, text=True, timeout=TIMEOUT)
         assert proc.returncode == 0, (f"{block.id}: the example failed (exit code {proc.returncode})\n"
                                       f"{proc.stderr[-5000:]}")
@@ -300,3 +354,45 @@ def test_a_failing_example_fails_and_names_its_line(tmp_path, workspaces):
     assert "SKISNOW_DOC_TEST" not in os.environ
     with pytest.raises(AssertionError, match=r"bad.md:9: exit code 1"):
         run_block(shell, space)
+
+
+def test_skisnow_commands_of_shell_blocks_run_as_in_a_new_process(tmp_path, workspaces):
+    """The command server's paths: output and working directory of the command, argparse's exit
+    code, a one-line error with exit code 2, and the environment of the block."""
+    from skisnow import __version__
+    doc = tmp_path / "cli.md"
+    doc.write_text("```bash\nmkdir sub && cd sub && SKISNOW_DOC_X=1 skisnow --version > version.txt\n```\n\n"
+                   "```bash\nskisnow no-such-command\n```\n\n```bash\nskisnow friction fit no/such/case\n```\n",
+                   encoding="utf-8")
+    good, usage, error = blocks_of(doc)
+    space = workspaces(doc)
+    assert space.server() is not None or not hasattr(os, "fork")   # the commands below use the server
+    run_block(good, space)
+    assert __version__ in (space.path / "sub" / "version.txt").read_text()
+    with pytest.raises(AssertionError, match=r"(?s)cli.md:5: exit code 2.*invalid choice"):
+        run_block(usage, space)
+    with pytest.raises(AssertionError, match=r"(?s)cli.md:9: exit code 2.*skisnow: error: .*no/such/case"):
+        run_block(error, space)
+    assert "SKISNOW_DOC_X" not in os.environ
+
+
+def test_with_threads_python_blocks_run_in_the_command_server(tmp_path, workspaces):
+    """A process with threads does not fork itself: the command server's child runs the block,
+    with the document's line numbers in a traceback."""
+    doc = tmp_path / "threads.md"
+    doc.write_text("```python\nimport os\nopen('pid.txt', 'w').write(str(os.getpid()))\n```\n\n"
+                   "```python\nraise ValueError('boom')\n```\n", encoding="utf-8")
+    good, bad = blocks_of(doc)
+    space = workspaces(doc)
+    assert space.server() is not None or not hasattr(os, "fork")
+    stop = threading.Event()
+    thread = threading.Thread(target=stop.wait)
+    thread.start()
+    try:
+        run_block(good, space)
+        with pytest.raises(AssertionError, match=r'(?s)threads.md:6: the example failed.*threads.md", line 7.*boom'):
+            run_block(bad, space)
+    finally:
+        stop.set()
+        thread.join()
+    assert int((space.path / "pid.txt").read_text()) != os.getpid()
