@@ -14,7 +14,7 @@ SIGMA = 0.01            # 1 cm per coordinate (the seed's digitizing errors were
 SKI = 1.8               # m, tail to tip
 ALPHA_FLOOR = math.sqrt(2) * SIGMA / SKI          # rad: axis direction error of one unsmoothed frame
 AREA_FLOOR = 3 * math.sqrt(2) * SIGMA             # m^2/m: three segments, each with that error
-SKID = dict(skid_inner_deg=7.0, skid_outer_deg=2.0)   # seed 6.4: peaks about 7 deg inner, 1-2 deg outer
+SKID = dict(skid_inner_deg=7.0, skid_outer_deg=2.0)   # the thesis, abstract 6.4: peaks about 7 deg inner, 1-2 deg outer
 
 
 def test_straight_sideslip_closed_form():

@@ -23,7 +23,7 @@ def main(overwrite: bool = False) -> None:
     rng = np.random.default_rng(2024)
     tracks = giant_slalom_tracks(rng, sigma=0.01, skid_inner_deg=7.0, skid_outer_deg=2.0)
     write_table(HERE / "ski_points.csv", tracks.points.columns(), overwrite=overwrite, digits=7,
-                comments=["synthetic giant-slalom tracks (seed 6.4 numbers): 16 deg slope, 19.4 m/s, 50 frames/s,",
+                comments=["synthetic giant-slalom tracks (the numbers of the thesis, abstract 6.4): 16 deg slope, 19.4 m/s, 50 frames/s,",
                           "apex radius 20 m, skid peaks 7 deg inner / 2 deg outer ski, 1 cm noise per coordinate"])
     rows = [(s, m, v) for s, d in EXAMPLE_MEASURES.items() for m, v in d.items()]
     write_table(HERE / "anthropometry.csv", {"segment": [r[0] for r in rows], "measure": [r[1] for r in rows],
