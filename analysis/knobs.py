@@ -140,3 +140,11 @@ class Knob:
         valid = ", ".join(map(str, self.choices)) if self.kind == "choice" else self.valid_range()
         return [f"`{self.name}`", self.unit or "-", default, valid, self.description, self.reference]
 
+
+
+def knob_named(knobs, name: str, owner: str, noun: str = "parameter") -> Knob:
+    """The knob called ``name`` among ``knobs``; a KeyError naming ``owner`` and the ones it has."""
+    for knob in knobs:
+        if knob.name == name:
+            return knob
+    raise KeyError(f"{owner} has no {noun} '{name}'; its {noun}s: {', '.join(k.name for k in knobs) or 'none'}")

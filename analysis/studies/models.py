@@ -22,7 +22,7 @@ import importlib
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
-from ..knobs import Knob
+from ..knobs import Knob, knob_named
 from ..plugins import EntryPointModules
 
 ENTRY_POINT_GROUP = "skisnow.study_models"
@@ -101,11 +101,7 @@ class StudyModel:
         return f"{self.evaluate.__module__}:{self.evaluate.__qualname__}"
 
     def parameter(self, name: str) -> StudyParameter:
-        for p in self.parameters:
-            if p.name == name:
-                return p
-        raise KeyError(f"study model '{self.name}' has no parameter '{name}'; "
-                       f"its parameters are {self.parameter_names}")
+        return knob_named(self.parameters, name, f"study model '{self.name}'")
 
     def output(self, name: str) -> StudyOutput:
         for o in self.outputs:

@@ -27,7 +27,7 @@ from __future__ import annotations
 import math
 from typing import Any, ClassVar
 
-from analysis.knobs import Knob
+from analysis.knobs import Knob, knob_named
 
 
 class SnowLaw:
@@ -94,11 +94,7 @@ class SnowLaw:
     @classmethod
     def knob(cls, name: str) -> Knob:
         """The declaration of constant ``name``."""
-        for knob in cls.constants:
-            if knob.name == name:
-                return knob
-        raise KeyError(f"snow law '{cls.name}' has no constant '{name}'; "
-                       f"its constants: {', '.join(k.name for k in cls.constants) or 'none'}")
+        return knob_named(cls.constants, name, f"snow law '{cls.name}'", noun="constant")
 
     @classmethod
     def checked(cls, name: str, value) -> float:
