@@ -20,10 +20,13 @@ is written as a case folder and diagnosed from it.  Prints the benchmark's figur
 confusion matrix and the time per case, also as a ratio to the time of one base-model
 fit of the same case measured in the same run; writes every record to OUT/records.json.
 
-``--noise-study N``: the false-positive study instead: N no-effect cases per kind of noise
-(white; AR(1) rho 0.6; 3 outliers at 10 sigma; white noise twice the sigma case.toml declares)
-for the kinds that have a null-case generator (turn_track), with the rate of named effects per
-noise kind (the "noise kind" column of docs/diagnosis.md); records to OUT/noise_study_SEED.json.
+``--noise-study N``: the false-positive study instead: N no-effect cases per kind of case and of
+noise (white; AR(1) rho 0.6; 3 outliers at 10 sigma; white noise twice the sigma case.toml declares)
+for turn_track (closed-form circles of Howe's r = R cos(edge), Eq. 4.10: analysis.track.synthetic),
+straight_run and traverse (the plain ODE of Eq. 2.17-2.22: analysis.pointmass.independent; neither
+generator imports the model it tests), with the rate of named effects and of ``noise_misdeclared``
+per noise kind (the "noise kind" column of docs/diagnosis.md); ``--only`` picks kinds; records
+to OUT/noise_study_SEED.json.
 """
 from __future__ import annotations
 
@@ -112,16 +115,28 @@ def main(argv=None) -> int:
 def noise_study(args) -> int:
     """N null cases per kind of noise; the false-positive table."""
     from analysis.diagnosis.benchmark import false_positive_table
+    from analysis.pointmass.benchmark_cases import plain_null_points, run_plain_null_case
     from analysis.track.benchmark_cases import run_turn_null_case, turn_null_points
 
-    points = turn_null_points(per_kind=args.noise_study, seed=args.seed)
-    print(f"turn_track noise study: {len(points)} cases on {args.workers} worker(s)", file=sys.stderr)
+    kinds = [k for k in ("straight_run", "traverse", "turn_track") if args.only is None or k in args.only]
+    jobs = []
+    plain = [k for k in kinds if k != "turn_track"]
+    if plain:
+        jobs.append((", ".join(plain), run_plain_null_case,
+                     plain_null_points(plain, per_kind=args.noise_study, seed=args.seed)))
+    if "turn_track" in kinds:
+        jobs.append(("turn_track", run_turn_null_case, turn_null_points(per_kind=args.noise_study, seed=args.seed)))
     t0 = time.perf_counter()
-    records, fails, run = run_benchmark(run_turn_null_case, points, workers=args.workers, progress=True)
+    records, failures = [], []
+    for name, function, points in jobs:
+        print(f"{name} noise study: {len(points)} cases on {args.workers} worker(s)", file=sys.stderr)
+        recs, fails, run = run_benchmark(function, points, workers=args.workers, progress=True)
+        records += recs
+        failures += [(name, i, reason) for i, reason in fails]
     print(false_positive_table(records))
-    print(f"wall time {time.perf_counter() - t0:.0f} s for {len(records)} cases; {len(fails)} failed")
-    for i, reason in fails:
-        print(f"  failed: point {i}: {reason}")
+    print(f"wall time {time.perf_counter() - t0:.0f} s for {len(records)} cases; {len(failures)} failed")
+    for name, i, reason in failures:
+        print(f"  failed: {name} point {i}: {reason}")
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / f"noise_study_{args.seed}.json").write_text(json.dumps({"records": records}, indent=1, default=str))

@@ -197,8 +197,11 @@ def false_positive_table(records: Sequence[Mapping]) -> str:
         fp = sum(r["missing_effect"] is not None for r in rs)
         verdicts = Counter(r["verdict"] for r in rs)
         est = [r["estimated_sigma"] / r["true_sigma"] for r in rs if r.get("estimated_sigma") and r.get("true_sigma")]
+        said = verdicts.get("noise_misdeclared", 0)
+        outliers = sum(r.get("outliers", 0) for r in rs)
         rows.append([kind, gen, noise, str(len(rs)), f"{fp} ({100.0 * fp / max(len(rs), 1):.0f} %)",
-                     ", ".join(f"{v} {c}" for v, c in verdicts.most_common()),
+                     f"{said} ({100.0 * said / max(len(rs), 1):.0f} %)",
+                     ", ".join(f"{v} {c}" for v, c in verdicts.most_common()), str(outliers),
                      f"{sum(est) / len(est):.2f}" if est else "-"])
-    return text_grid(["kind", "generator", "noise kind", "cases", "false positives", "verdicts",
-                      "noise used / true"], rows)
+    return text_grid(["kind", "generator", "noise kind", "cases", "false positives", "noise_misdeclared",
+                      "verdicts", "outliers left out", "noise used / true"], rows)

@@ -23,6 +23,7 @@ import numpy as np
 
 from ..cases.plausibility import ImplausibleData, PlausibilityWarning, base_misfit
 from .decision import Step, beyond_model_error, next_step, verdict
+from .detection import detection_limits
 from .effect import Effect
 from .experiment import Experiment
 from .model_fit import ModelFit, evaluate_model
@@ -243,6 +244,10 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
             structure = feature_shares(experiment, final)
         except Exception as exc:
             notes.append(f"the residuals could not be regressed on the features: {type(exc).__name__}: {exc}")
+    # what "not found" means: the smallest strength of each effect left out that these data would detect
+    limits = detection_limits(experiment, final, rungs[-1].effects, pool,
+                              rankings[-1].threshold if rankings else alpha,
+                              experiment.sigma if experiment.sigma is not None else final.noise.sigma)
     outlier_rows = [{"series": experiment.group_label(groups[i]), "index": int(i),
                      "residual": float(base.residuals[i])} for i in np.flatnonzero(flagged)]
     checks = {"base": experiment.checks(base.values, []),
@@ -255,4 +260,4 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
                                   seed=seed, candidates=None if candidates is None else [
                                       c if isinstance(c, str) else c.id for c in candidates]),
                      candidates=pool, seconds=time.perf_counter() - t0, notes=notes, rerun=diagnose,
-                     noise_check=noise_check, structure=structure)
+                     noise_check=noise_check, structure=structure, detection_limits=limits)

@@ -85,9 +85,12 @@ class Diagnosis:
     rerun: Callable[..., "Diagnosis"] | None = field(default=None, repr=False, compare=False)
     """The engine that made this diagnosis (:func:`analysis.diagnosis.diagnose`); :meth:`add` calls it again."""
     noise_check: Any = None
+    """The declared noise level against its model-free estimate (:class:`.whiteness.NoiseCheck`), when declared."""
     structure: list = field(default_factory=list)
     """When unexplained: the features the final residuals follow, best first (:mod:`.structure`)."""
-    """The declared noise level against its model-free estimate (:class:`.whiteness.NoiseCheck`), when declared."""
+    detection_limits: list = field(default_factory=list)
+    """For every effect not in the final model: the smallest strength these data would detect
+    (:mod:`.detection`)."""
 
     # -- views ---------------------------------------------------------------------------
     @property
@@ -155,6 +158,7 @@ class Diagnosis:
             "notes": list(self.notes),
             "noise_check": self.noise_check.to_dict() if self.noise_check is not None else None,
             "structure": [s.to_dict() for s in self.structure[:5]],
+            "detection_limits": {d.effect: d.to_dict() for d in self.detection_limits},
             "generator": MARKER,
         }
         return json_value(doc, fallback=str)
@@ -265,6 +269,9 @@ class Diagnosis:
             lines += [f"note: {n}" for n in self.notes]
         lines.append("")
         lines.append(f"verdict: {self.verdict_text()}")
+        if self.detection_limits:
+            lines.append("effects not in the model (the smallest strength these data would detect):")
+            lines += [f"  {d.text()}" for d in self.detection_limits]
         return "\n".join(lines)
 
     def __str__(self) -> str:

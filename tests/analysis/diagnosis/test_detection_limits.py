@@ -1,0 +1,89 @@
+"""Detection limits ("absent or too weak to see", analysis/diagnosis/detection.py): the smallest
+strength of every effect left out that the data would detect.
+
+Checked against the closed form on the linear toy (tests/analysis/diagnosis/toy.py) and against
+Monte-Carlo frequencies (found about half the time at the limit), and on turn tracks (closed-form
+circles of analysis.track.synthetic): below the limit not found, at twice the limit found.
+The rates over more seeds and effects: benchmarks/bench_diagnosis.py --detection."""
+import json
+
+import numpy as np
+import pytest
+
+from analysis.diagnosis import diagnose
+from analysis.diagnosis.detection import lr_threshold
+from analysis.fitting.distributions import chi2_ppf
+from analysis.track.synthetic import DESIGNS, write_turn_case
+
+from .toy import CURVE, SHIFT, ToyExperiment, toy_data
+
+
+def test_threshold_is_the_engines_level_and_aic_rule():
+    assert lr_threshold(0.01, 1, 0, 1) == pytest.approx(chi2_ppf(0.99, 1), rel=1e-8)        # 6.63
+    assert lr_threshold(0.01, 0, 1, 1) == pytest.approx(chi2_ppf(0.98, 1), rel=1e-8)        # 0.5 chi2(0) + 0.5 chi2(1)
+    assert lr_threshold(0.5, 1, 0, 2) == 4.0                                                 # ΔAIC < 0 binds
+
+
+def _toy_limit(exp, sigma, level):
+    """Closed form: sqrt(c / |(I - P_X) cos 3x|^2 / sigma^2) for the shift effect."""
+    X = np.column_stack([np.ones_like(exp.x), exp.x])
+    j = -np.cos(3.0 * exp.x)
+    r = j - X @ np.linalg.lstsq(X, j, rcond=None)[0]
+    return np.sqrt(lr_threshold(level, 1, 0, 1) / (r @ r / sigma ** 2))
+
+
+def test_toy_limit_matches_the_closed_form_and_is_reached_about_half_the_time():
+    exp = toy_data(seed=0, sigma=0.1)
+    d = diagnose(exp, candidates=[SHIFT], profiles="none", correlated_noise=False)   # white: rho = 0
+    (lim,) = [x for x in d.detection_limits if x.effect == "shift"]
+    L = _toy_limit(exp, 0.1, 0.01)
+    assert lim.parameters[0].limit == pytest.approx(L, rel=1e-4) and lim.parameters[0].side == "both"
+    found = []
+    for seed in range(1, 21):
+        e = toy_data(seed=seed, sigma=0.1)
+        y = e.y + L * np.cos(3.0 * e.x)
+        found.append(diagnose(ToyExperiment(e.x, y, e.groups, 0.1), candidates=[SHIFT],
+                              profiles="none", correlated_noise=False).missing_effect == "shift")
+    assert 0.25 <= np.mean(found) <= 0.75      # P(|Z + sqrt(c)| > sqrt(c)) = 0.50 at the limit
+
+
+def test_a_bound_effect_limit_uses_the_mixture_and_an_added_effect_has_none():
+    exp = toy_data(seed=2, sigma=0.1, beta=0.5)
+    d = diagnose(exp, candidates=[CURVE, SHIFT], profiles="none")
+    assert d.missing_effect == "curve"
+    ids = [x.effect for x in d.detection_limits]
+    assert ids == ["shift"]                    # curve is in the model: no limit
+    doc = d.to_json()
+    assert set(doc["detection_limits"]) == {"shift"} and doc["detection_limits"]["shift"]["parameters"]["gamma"]
+    json.dumps(doc)
+    nothing = diagnose(toy_data(seed=3, sigma=0.1), candidates=[CURVE], profiles="none")
+    (c,) = nothing.detection_limits
+    assert c.parameters[0].side == "above" and c.lr_threshold == pytest.approx(chi2_ppf(0.98, 1), rel=1e-8)
+    assert "curve: not found; detectable from beta >= " in nothing.summary()
+
+
+def _turn(tmp_path, name, e, seed):
+    folder = tmp_path / name
+    write_turn_case(folder, "penetration" if e else None, e, design=DESIGNS["sweep"], sigma=0.02, seed=seed)
+    return diagnose(folder, candidates=["penetration"])
+
+
+def test_turn_track_penetration_below_the_limit_is_not_found_at_twice_it_is(tmp_path):
+    null = _turn(tmp_path, "null", 0.0, 0)
+    (lim,) = null.detection_limits
+    L = lim.parameters[0].limit
+    assert lim.effect == "penetration" and lim.parameters[0].side == "above" and 1e-5 < L < 1e-3
+    assert f"penetration: not found; detectable from e >= {L:.3g} m" in null.summary()
+    weak = _turn(tmp_path, "weak", 0.5 * L, 1)
+    assert weak.missing_effect is None
+    (wl,) = weak.detection_limits
+    assert 0.5 * L < wl.parameters[0].limit        # the true strength lies below the reported limit
+    found = 0
+    for seed in (2, 3, 4):
+        d = _turn(tmp_path, f"strong{seed}", 2.0 * L, seed)
+        if d.missing_effect == "penetration":
+            found += 1
+            lo, hi = d.final.global_estimates()["e"].ci95
+            assert lo <= 2.0 * L <= hi
+            assert not d.detection_limits
+    assert found >= 2
