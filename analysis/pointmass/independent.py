@@ -233,4 +233,7 @@ def write_plain_case(folder, run: PlainRun, truth: dict | None = None, *, noise_
 RUNS = {
     "straight_run": PlainRun("straight_run", sigma=1e-4),
     "traverse": PlainRun("traverse", sigma=0.02, mu=0.064, cda=0.65, v0=0.6),
+    # filmed for 10 s: 0.6 -> 22 m/s, long below and long above a drag crisis near 8 m/s, so that a
+    # friction growing with speed and a drop of the drag area part (the two-effect cases)
+    "long_traverse": PlainRun("traverse", sigma=0.02, mu=0.064, cda=0.65, v0=0.6, duration=10.0, rate=25.0),
 }

@@ -89,6 +89,20 @@ def true_radius(effect: str | None, value: float, design: TurnDesign, edge: floa
     return lambda s: np.full_like(np.asarray(s, dtype=float), howe)
 
 
+def combined_radius(truth, design: TurnDesign, edge: float):
+    """r(s) [m] of a run with several library effects at once (``truth``: {effect id: value}): Howe's
+    radius on soft snow (Eq. 5.4, penetration e) times a factor on R (effective_radius) times the
+    growth 1 + g s along the track (sideslip)."""
+    unknown = set(truth) - set(LIBRARY)
+    if unknown:
+        raise ValueError(f"combined truths take library effects {LIBRARY}, not {sorted(unknown)}")
+    R, D = design.sidecut_radius, design.sidecut_depth
+    e = truth.get("penetration", 0.0)
+    r0 = truth.get("effective_radius", 1.0) * R * math.cos(edge) / (1.0 + e / D * math.sin(edge) * math.cos(edge))
+    g = truth.get("sideslip", 0.0)
+    return lambda s: r0 * (1.0 + g * np.asarray(s, dtype=float))
+
+
 def true_track(radius, s: np.ndarray, direction: float, heading: float, start=(0.0, 0.0)):
     """Exact positions and headings at arc lengths ``s`` of the curve with radius r(s)."""
     s = np.asarray(s, dtype=float)
@@ -123,9 +137,13 @@ def _ar1(n: int, rho: float, rng) -> np.ndarray:
 
 def turn_tracks(effect: str | None = None, value: float = 0.0, *, design: TurnDesign = DESIGNS["sweep"],
                 sigma: float = 0.02, noise: str = "white", rho: float = 0.7, n_outliers: int = 2,
-                seed: int = 0, outlier_sigmas: tuple[float, float] = (8.0, 15.0)) -> tuple[list[dict], dict, TurnTruth]:
+                seed: int = 0, outlier_sigmas: tuple[float, float] = (8.0, 15.0),
+                combined: dict | None = None) -> tuple[list[dict], dict, TurnTruth]:
     """(runs rows, tracks {run: (x, y)}, truth) of one synthetic case; outliers ``outlier_sigmas``
-    (a range of noise sigmas, drawn uniformly) off the track."""
+    (a range of noise sigmas, drawn uniformly) off the track; ``combined`` ({effect id: value}, with
+    ``effect`` None): several library effects at once (:func:`combined_radius`)."""
+    if combined and effect is not None:
+        raise ValueError("give either one hidden effect or a combined truth, not both")
     if effect is not None and effect not in LIBRARY + OUTSIDE:
         raise ValueError(f"unknown hidden effect '{effect}'; known: {LIBRARY + OUTSIDE}")
     if noise not in NOISE_TYPES:
@@ -136,7 +154,8 @@ def turn_tracks(effect: str | None = None, value: float = 0.0, *, design: TurnDe
         run = i + 1
         edge = math.radians(edge_deg)
         factor = float(np.exp(value * rng.standard_normal())) if effect == "radius_scatter" else 1.0
-        radius = true_radius(effect, value, design, edge, factor)
+        radius = (combined_radius(combined, design, edge) if combined
+                  else true_radius(effect, value, design, edge, factor))
         spacing = design.length / (design.points - 1)
         s = np.linspace(0.0, design.length, design.points)
         s[1:-1] += rng.uniform(-0.3, 0.3, design.points - 2) * spacing
@@ -174,7 +193,7 @@ def turn_tracks(effect: str | None = None, value: float = 0.0, *, design: TurnDe
             outliers.append(k)
     truth = TurnTruth(effect=effect, value=value, design=design, sigma=sigma, noise=noise,
                       rho=rho if noise == "correlated" else 0.0, outliers=tuple(outliers),
-                      parameter=PARAMETER_OF.get(effect), seed=seed)
+                      parameter=PARAMETER_OF.get(effect), seed=seed, extra=dict(combined or {}))
     return runs, tracks, truth
 
 
@@ -182,11 +201,14 @@ def write_turn_case(folder, effect: str | None = None, value: float = 0.0, *, de
                     sigma: float = 0.02, noise: str = "white", rho: float = 0.7, n_outliers: int = 2,
                     known_sigma: bool = True, seed: int = 0, title: str | None = None,
                     overwrite: bool = False, declared_sigma: float | None = None,
-                    outlier_sigmas: tuple[float, float] = (8.0, 15.0)) -> TurnTruth:
+                    outlier_sigmas: tuple[float, float] = (8.0, 15.0), combined: dict | None = None) -> TurnTruth:
     """Write a turn_track case folder (docs/cases.md) and return its truth; ``declared_sigma``: the
     noise level case.toml states (default the true ``sigma``; another value makes a misdeclared case)."""
     runs, tracks, truth = turn_tracks(effect, value, design=design, sigma=sigma, noise=noise, rho=rho,
-                                      n_outliers=n_outliers, seed=seed, outlier_sigmas=outlier_sigmas)
+                                      n_outliers=n_outliers, seed=seed, outlier_sigmas=outlier_sigmas,
+                                      combined=combined)
+    hidden = (", ".join(f"{k} = {v:g}" for k, v in combined.items()) if combined
+              else f"{effect or 'none'} = {value:g}")
     run_cols = {"run": [r["run"] for r in runs], "edge_deg": [r["edge_deg"] for r in runs]}
     if design.speeds is not None:
         run_cols["speed"] = [r["speed"] for r in runs]
@@ -201,9 +223,9 @@ def write_turn_case(folder, effect: str | None = None, value: float = 0.0, *, de
         known["sidecut_depth"] = design.sidecut_depth
     write_case(folder, "turn_track", {"runs": run_cols, "tracks": track_cols}, known=known,
                noise={"sigma_xy": sigma if declared_sigma is None else declared_sigma} if known_sigma else None,
-               title=title or f"synthetic turn tracks: {effect or 'no hidden effect'} ({noise} noise, {design.name})",
-               comments=[f"generated by analysis.track.synthetic (seed {seed}); hidden effect "
-                         f"{effect or 'none'} = {value:g}"], overwrite=overwrite)
+               title=title or f"synthetic turn tracks: {hidden if combined else effect or 'no hidden effect'} "
+                              f"({noise} noise, {design.name})",
+               comments=[f"generated by analysis.track.synthetic (seed {seed}); hidden: {hidden}"], overwrite=overwrite)
     return truth
 
 
