@@ -2,6 +2,8 @@
 
     python benchmarks/bench_diagnosis.py [--workers 2] [--only KIND ...] [--out DIR]
     python benchmarks/bench_diagnosis.py --noise-study 50 [--workers 2]
+    python benchmarks/bench_diagnosis.py --detection 10 [--workers 2]
+    python benchmarks/bench_diagnosis.py --two-effects 10 [--workers 2]
 
 Generates cases of all five kinds with finer numerics than the fitted models:
 36 turn_track cases (the three library effects at 0.3, 1, 3 and 10 x the noise with
@@ -27,6 +29,15 @@ straight_run and traverse (the plain ODE of Eq. 2.17-2.22: analysis.pointmass.in
 generator imports the model it tests), with the rate of named effects and of ``noise_misdeclared``
 per noise kind (the "noise kind" column of docs/diagnosis.md); ``--only`` picks kinds; records
 to OUT/noise_study_SEED.json.
+
+``--detection N``: the detection limits ("not found" against "too weak to see"): each effect's limit
+as the diagnosis of a no-effect case reports it, then N cases with the effect at 0.5, 1 and 2 x that
+limit (turn_track penetration, effective_radius and sideslip; velocity_friction in the plain straight
+run and traverse): how often it is significant, named, anything named; OUT/detection_SEED.json.
+
+``--two-effects N``: N cases with two hidden effects (penetration and sideslip in one turn track; a
+speed-growing friction and a drag crisis in one 10 s traverse): both found, the stronger first, every
+interval covering the truth; OUT/two_effects_SEED.json.
 """
 from __future__ import annotations
 
@@ -68,9 +79,16 @@ def main(argv=None) -> int:
     p.add_argument("--noise-study", type=int, metavar="N", help="the false-positive study: N no-effect cases "
                    "per kind of noise")
     p.add_argument("--seed", type=int, default=5000, help="first random seed of the noise study's cases")
+    p.add_argument("--detection", type=int, metavar="N", help="the detection-limit study: N cases per effect "
+                   "and multiple of its limit")
+    p.add_argument("--two-effects", type=int, metavar="N", help="N cases with two hidden effects per kind")
     args = p.parse_args(argv)
     if args.noise_study:
         return noise_study(args)
+    if args.detection:
+        return detection_study(args)
+    if args.two_effects:
+        return two_effect_study(args)
     jobs = [job for job in benchmark_jobs(full=True) if args.only is None or job[0] in args.only
             or (job[0] == "friction" and {"straight_run", "traverse"} & set(args.only))]
     records, failures = [], []
@@ -140,6 +158,75 @@ def noise_study(args) -> int:
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
     (out / f"noise_study_{args.seed}.json").write_text(json.dumps({"records": records}, indent=1, default=str))
+    return 0
+
+
+def _run_jobs(jobs, args):
+    records, failures = [], []
+    for name, function, points in jobs:
+        print(f"{name}: {len(points)} cases on {args.workers} worker(s)", file=sys.stderr)
+        recs, fails, run = run_benchmark(function, points, workers=args.workers, progress=True)
+        records += recs
+        failures += [(name, i, reason) for i, reason in fails]
+    return records, failures
+
+
+def _write(args, name, records, failures, t0) -> None:
+    print(f"wall time {time.perf_counter() - t0:.0f} s for {len(records)} cases; {len(failures)} failed")
+    for job, i, reason in failures:
+        print(f"  failed: {job} point {i}: {reason}")
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    (out / f"{name}_{args.seed}.json").write_text(json.dumps({"records": records}, indent=1, default=str))
+
+
+def detection_study(args) -> int:
+    """Each effect at 0.5, 1 and 2 x the detection limit its no-effect case reports."""
+    from analysis.diagnosis.benchmark import detection_table
+    from analysis.pointmass.benchmark_cases import plain_detection_limit, run_plain_detection_case
+    from analysis.track.benchmark_cases import run_turn_detection_case, turn_detection_limit
+
+    t0 = time.perf_counter()
+    factors, n = (0.5, 1.0, 2.0), args.detection
+    jobs = []
+    kinds = [k for k in ("turn_track", "straight_run", "traverse") if args.only is None or k in args.only]
+    if "turn_track" in kinds:
+        pts = []
+        for effect in ("penetration", "effective_radius", "sideslip"):
+            limit = turn_detection_limit(effect, seed=args.seed)
+            pts += [{"effect": effect, "factor": f, "limit": limit, "seed": args.seed + 1 + 100 * k + i}
+                    for k, f in enumerate(factors) for i in range(n)]
+        jobs.append(("turn_track detection", run_turn_detection_case, pts))
+    plain = [k for k in kinds if k != "turn_track"]
+    if plain:
+        pts = []
+        for kind in plain:
+            limit = plain_detection_limit(kind, seed=args.seed)
+            pts += [{"kind": kind, "factor": f, "limit": limit, "seed": args.seed + 1 + 100 * k + i}
+                    for k, f in enumerate(factors) for i in range(n)]
+        jobs.append(("plain detection", run_plain_detection_case, pts))
+    records, failures = _run_jobs(jobs, args)
+    print(detection_table(records))
+    _write(args, "detection", records, failures, t0)
+    return 0
+
+
+def two_effect_study(args) -> int:
+    """N cases with two hidden effects per kind."""
+    from analysis.diagnosis.benchmark import two_effect_table
+    from analysis.pointmass.benchmark_cases import run_plain_two_case
+    from analysis.track.benchmark_cases import run_turn_two_case
+
+    t0 = time.perf_counter()
+    seeds = [args.seed + i for i in range(args.two_effects)]
+    jobs = []
+    if args.only is None or "turn_track" in args.only:
+        jobs.append(("turn_track two effects", run_turn_two_case, [{"seed": s} for s in seeds]))
+    if args.only is None or "traverse" in args.only:
+        jobs.append(("traverse two effects", run_plain_two_case, [{"seed": s} for s in seeds]))
+    records, failures = _run_jobs(jobs, args)
+    print(two_effect_table(records))
+    _write(args, "two_effects", records, failures, t0)
     return 0
 
 

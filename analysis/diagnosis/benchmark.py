@@ -205,3 +205,70 @@ def false_positive_table(records: Sequence[Mapping]) -> str:
                      f"{sum(est) / len(est):.2f}" if est else "-"])
     return text_grid(["kind", "generator", "noise kind", "cases", "false positives", "noise_misdeclared",
                       "verdicts", "outliers left out", "noise used / true"], rows)
+
+
+# -- detection limits and two effects at once (benchmarks/bench_diagnosis.py --detection / --two-effects) --
+def detection_record(d, *, effect: str, parameter: str, value: float, limit: float, factor: float,
+                     null: float = 0.0, extra: Mapping[str, Any] | None = None) -> dict:
+    """One case of an effect at ``factor`` x its detection ``limit`` (reported by the diagnosis of the same
+    design without it): named, significant in the first ranking, anything named, the limit it reports."""
+    row = next((r for r in d.ranking.rows if r.id == effect), None)
+    own = [x for x in d.detection_limits if x.effect == effect and x.parameters]
+    rec = {"effect": effect, "parameter": parameter, "value": float(value), "null": float(null), "limit": float(limit),
+           "factor": float(factor), "verdict": d.verdict, "named": d.missing_effect == effect,
+           "in_final": effect in d.final.effects, "anything_named": d.missing_effect is not None,
+           "significant": bool(row is not None and d.ranking.significant(row)),
+           "reported_limit": own[0].parameters[0].limit if own else None, "seconds": d.seconds}
+    rec.update(dict(extra or {}))
+    return rec
+
+
+def detection_table(records: Sequence[Mapping]) -> str:
+    """Rates by effect and factor x limit: significant, named right, anything named; and the share of
+    cases not found whose true strength lies below the limit they report."""
+    from .tables import text_grid
+
+    rows = []
+    for key in sorted({(r["kind"], r["effect"], r["factor"]) for r in records}):
+        rs = [r for r in records if (r["kind"], r["effect"], r["factor"]) == key]
+        n = len(rs)
+        pct = lambda k: f"{sum(bool(r[k]) for r in rs)}/{n}"  # noqa: E731
+        missed = [r for r in rs if not r["in_final"] and r["reported_limit"] is not None]
+        below = sum(abs(r["value"] - r.get("null", 0.0)) < r["reported_limit"] for r in missed)
+        rows.append([key[0], key[1], f"{key[2]:g}", f"{rs[0]['limit']:.3g}", pct("significant"), pct("named"),
+                     pct("anything_named"), f"{below}/{len(missed)}"])
+    return text_grid(["kind", "effect", "x limit", "limit", "significant", "named right", "anything named",
+                      "not found: truth below its limit"], rows)
+
+
+def two_effect_record(d, *, truth: Mapping[str, float], effects: Sequence[str], stronger: str | None,
+                      extra: Mapping[str, Any] | None = None) -> dict:
+    """One case with two hidden effects: both added, the ``stronger`` (larger noise-free misfit alone) first,
+    every true parameter inside the final 95 % interval."""
+    est = d.final.global_estimates()
+    cover = {k: bool(k in est and est[k].ci95[0] <= v <= est[k].ci95[1]) for k, v in truth.items()}
+    added = list(d.final.effects)
+    rec = {"effects": list(effects), "added": added, "verdict": d.verdict,
+           "both": sorted(added[:2]) == sorted(effects) and len(added) == 2,
+           "first": added[0] if added else None, "stronger": stronger,
+           "in_order": bool(added and stronger is not None and added[0] == stronger),
+           "covered": all(cover.values()) and sorted(added) == sorted(effects), "coverage": cover,
+           "final_rms_sigma": d.final.rms / d.noise_rms, "consistent": d.final.consistent, "seconds": d.seconds}
+    rec.update(dict(extra or {}))
+    return rec
+
+
+def two_effect_table(records: Sequence[Mapping]) -> str:
+    from .tables import text_grid
+
+    rows = []
+    for kind in sorted({r["kind"] for r in records}):
+        rs = [r for r in records if r["kind"] == kind]
+        n = len(rs)
+        cnt = lambda k: f"{sum(bool(r[k]) for r in rs)}/{n}"  # noqa: E731
+        firsts = Counter(r["first"] for r in rs)
+        rows.append([kind, " + ".join(rs[0]["effects"]), str(n), cnt("both"), cnt("in_order"), cnt("covered"),
+                     ", ".join(f"{k} {v}" for k, v in firsts.most_common()),
+                     f"{max(r['final_rms_sigma'] for r in rs):.2f}"])
+    return text_grid(["kind", "effects", "cases", "both found", "stronger first", "all intervals cover",
+                      "added first", "final rms / noise (max)"], rows)

@@ -117,3 +117,61 @@ def plain_null_points(kinds=("straight_run", "traverse"), per_kind: int = 50, se
 
     return [{"kind": kind, "noise_kind": nk, "seed": seed + 1000 * k + i}
             for kind in kinds for k, nk in enumerate(NOISE_KINDS) for i in range(per_kind)]
+
+
+# -- detection limits and two effects at once (the plain ODE) ---------------------------------
+def plain_detection_limit(kind: str, effect: str = "velocity_friction", seed: int = 7000) -> float:
+    """The detection limit of ``effect`` that the diagnosis of a no-effect plain ``kind`` case reports."""
+    from .independent import RUNS, write_plain_case
+
+    d, _ = diagnose_written(lambda folder: write_plain_case(folder, RUNS[kind], seed=seed))
+    (lim,) = [x for x in d.detection_limits if x.effect == effect]
+    return lim.parameters[0].limit
+
+
+def run_plain_detection_case(point: dict) -> dict:
+    """velocity_friction at ``factor`` x its detection ``limit`` in a plain straight run or traverse."""
+    from ..diagnosis.benchmark import detection_record
+    from .independent import RUNS, write_plain_case
+
+    kind, factor, limit = point["kind"], float(point["factor"]), float(point["limit"])
+    value = factor * limit
+    d, _ = diagnose_written(lambda folder: write_plain_case(folder, RUNS[kind], {"mu1": value},
+                                                            seed=int(point["seed"])))
+    return detection_record(d, effect="velocity_friction", parameter="mu1", value=value, limit=limit, factor=factor,
+                            extra={"kind": kind, "design": "plain", "seed": point["seed"]})
+
+
+TWO_EFFECTS = {"mu1": 0.004, "drag_drop": 0.2, "v_crit": 13.0}
+
+
+def _alone_misfit(run, truth) -> float:
+    """rms [measurement units] of the base model fitted to the noise-free plain case of ``truth``."""
+    import dataclasses
+    import tempfile
+    from pathlib import Path
+
+    from ..diagnosis.engine import load_experiment
+    from .independent import write_plain_case
+
+    quiet = dataclasses.replace(run, sigma=1e-12)
+    with tempfile.TemporaryDirectory(prefix="skisnow_bench_") as tmp:
+        folder = write_plain_case(Path(tmp) / "case", quiet, truth)
+        return float(load_experiment(folder).fit([]).rms)
+
+
+def run_plain_two_case(point: dict) -> dict:
+    """A speed-growing friction and a drag crisis in one 10 s traverse from the plain ODE."""
+    from ..diagnosis.benchmark import two_effect_record
+    from .independent import RUNS, write_plain_case
+
+    run = RUNS[point.get("run", "long_traverse")]
+    truth = dict(point.get("truth", TWO_EFFECTS))
+    seed = int(point["seed"])
+    alone = {"velocity_friction": _alone_misfit(run, {"mu1": truth["mu1"]}),
+             "reynolds_drag": _alone_misfit(run, {k: truth[k] for k in ("drag_drop", "v_crit")})}
+    d, _ = diagnose_written(lambda folder: write_plain_case(folder, run, truth, seed=seed))
+    return two_effect_record(d, truth=truth, effects=["velocity_friction", "reynolds_drag"],
+                             stronger=max(alone, key=alone.get),
+                             extra={"kind": run.kind, "design": point.get("run", "long_traverse"), "seed": seed,
+                                    "alone_rms_sigma": {e: m / run.sigma for e, m in alone.items()}})

@@ -113,3 +113,48 @@ def turn_null_points(per_kind: int = 50, seed: int = 5000) -> list[dict]:
     """``per_kind`` no-effect cases under each kind of noise (the false-positive study)."""
     return [{"noise_kind": kind, "design": "sweep", "seed": seed + 1000 * k + i}
             for k, kind in enumerate(NOISE_KINDS) for i in range(per_kind)]
+
+
+# -- detection limits and two effects at once ------------------------------------------
+NULL_VALUE = {"penetration": 0.0, "effective_radius": 1.0, "sideslip": 0.0}
+
+
+def turn_detection_limit(effect: str, design: str = "sweep", seed: int = 7000) -> float:
+    """The detection limit of ``effect`` that the diagnosis of a no-effect case of ``design`` reports."""
+    d, _ = diagnose_written(lambda folder: write_turn_case(folder, None, design=DESIGNS[design], sigma=SIGMA,
+                                                           seed=seed))
+    (lim,) = [x for x in d.detection_limits if x.effect == effect]
+    return lim.parameters[0].limit
+
+
+def run_turn_detection_case(point: dict) -> dict:
+    """``effect`` at ``factor`` x its detection ``limit`` (above the null value) on ``design``."""
+    from ..diagnosis.benchmark import detection_record
+
+    effect, factor, limit = point["effect"], float(point["factor"]), float(point["limit"])
+    value = NULL_VALUE[effect] + factor * limit
+    design = DESIGNS[point.get("design", "sweep")]
+    d, _ = diagnose_written(lambda folder: write_turn_case(folder, effect, value, design=design, sigma=SIGMA,
+                                                           seed=int(point["seed"])))
+    return detection_record(d, effect=effect, parameter=PARAMETER_OF[effect], value=value, limit=limit,
+                            factor=factor, null=NULL_VALUE[effect],
+                            extra={"kind": "turn_track", "design": design.name, "seed": point["seed"]})
+
+
+TWO_EFFECTS = {"penetration": 2e-3, "sideslip": 1.5e-3}
+
+
+def run_turn_two_case(point: dict) -> dict:
+    """Penetration and sideslip in one case (:func:`analysis.track.synthetic.combined_radius`)."""
+    from ..diagnosis.benchmark import two_effect_record
+
+    design = DESIGNS[point.get("design", "sweep")]
+    truth = dict(point.get("truth", TWO_EFFECTS))
+    seed = int(point["seed"])
+    alone = {e: base_misfit(e, v, design, seed)[0] for e, v in truth.items()}
+    d, _ = diagnose_written(lambda folder: write_turn_case(folder, None, design=design, sigma=SIGMA, seed=seed,
+                                                           combined=truth))
+    return two_effect_record(d, truth={PARAMETER_OF[e]: v for e, v in truth.items()}, effects=list(truth),
+                             stronger=max(alone, key=alone.get),
+                             extra={"kind": "turn_track", "design": design.name, "seed": seed,
+                                    "alone_rms_sigma": {e: m / SIGMA for e, m in alone.items()}})
