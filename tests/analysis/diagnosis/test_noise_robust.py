@@ -2,7 +2,9 @@
 the false-positive rates over >= 50 cases per kind are in benchmarks/bench_diagnosis.py --noise-study).
 
 The linear toy experiment (tests/analysis/diagnosis/toy.py: 4 series of 25 points, sigma 0.1) with the
-effects `curve` (beta x^2) and `shift` (gamma cos 3x); its fits are closed-form fast."""
+effects `curve` (beta x^2) and `shift` (gamma cos 3x); its fits are closed-form fast.  Then turn tracks,
+and traverses and straight runs from the plain point-mass ODE (analysis/pointmass/independent.py), one
+case per kind of noise."""
 import re
 
 import numpy as np
@@ -84,3 +86,27 @@ def test_turn_tracks_with_the_noise_declared_too_low(tmp_path):
     d = diagnose(folder)
     assert d.verdict == "noise_misdeclared" and d.missing_effect is None and not d.outliers
     assert d.noise_rms == pytest.approx(0.04, rel=0.15)
+
+
+# -- straight runs and traverses from the plain point-mass ODE (analysis/pointmass/independent.py) --
+@pytest.mark.parametrize("noise_kind", ["white", "ar", "outliers", "misdeclared"])
+def test_plain_traverse_under_each_kind_of_noise_names_no_effect(tmp_path, noise_kind):
+    from analysis.pointmass.independent import RUNS, write_plain_case
+
+    d = diagnose(write_plain_case(tmp_path / "case", RUNS["traverse"], noise_kind=noise_kind, seed=11))
+    assert d.missing_effect is None
+    if noise_kind == "misdeclared":
+        assert d.verdict == "noise_misdeclared" and d.noise_rms == pytest.approx(0.04, rel=0.2)
+    else:
+        assert d.verdict == "none"
+    assert len(d.outliers) == (3 if noise_kind == "outliers" else 0)
+
+
+@pytest.mark.parametrize("noise_kind", ["ar", "outliers"])
+def test_plain_straight_run_with_correlated_timing_or_three_gross_errors_names_no_effect(tmp_path, noise_kind):
+    """24 photocells: three gross errors are more than the 5 % the engine leaves out as outliers (they may
+    leave the residuals 'unexplained'), but no effect is named for them."""
+    from analysis.pointmass.independent import RUNS, write_plain_case
+
+    d = diagnose(write_plain_case(tmp_path / "case", RUNS["straight_run"], noise_kind=noise_kind, seed=11))
+    assert d.missing_effect is None and d.verdict in ("none", "unexplained")
