@@ -55,6 +55,11 @@ def render(diagnosis) -> str:
              f"{html.escape(exp.unit)} ({'known' if diagnosis.noise_known else 'estimated'}); "
              f"{diagnosis.base.residuals.size} residual components; "
              f"{len(diagnosis.outliers)} outlier(s) left out; {diagnosis.seconds:.1f} s.</p>"]
+    limits = getattr(diagnosis, "detection_limits", [])
+    if limits:
+        parts.append("<p>Effects not in the model, with the smallest strength these data would detect "
+                     "(found about half the time at the limit, nearly always at twice it):</p>"
+                     + _list([d.text() for d in limits]))
 
     parts.append("<h2>Measured and model, before and after</h2>")
     parts.append(figure_html(plots.data_figure(diagnosis), "data and models"))

@@ -47,7 +47,7 @@ def test_toy_limit_matches_the_closed_form_and_is_reached_about_half_the_time():
     assert 0.25 <= np.mean(found) <= 0.75      # P(|Z + sqrt(c)| > sqrt(c)) = 0.50 at the limit
 
 
-def test_a_bound_effect_limit_uses_the_mixture_and_an_added_effect_has_none():
+def test_a_bound_effect_limit_uses_the_mixture_and_an_added_effect_has_none(tmp_path):
     exp = toy_data(seed=2, sigma=0.1, beta=0.5)
     d = diagnose(exp, candidates=[CURVE, SHIFT], profiles="none")
     assert d.missing_effect == "curve"
@@ -60,6 +60,7 @@ def test_a_bound_effect_limit_uses_the_mixture_and_an_added_effect_has_none():
     (c,) = nothing.detection_limits
     assert c.parameters[0].side == "above" and c.lr_threshold == pytest.approx(chi2_ppf(0.98, 1), rel=1e-8)
     assert "curve: not found; detectable from beta >= " in nothing.summary()
+    assert "curve: not found; detectable from beta &gt;= " in nothing.report(tmp_path / "r.html").read_text()
 
 
 def _turn(tmp_path, name, e, seed):
