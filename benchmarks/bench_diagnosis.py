@@ -79,6 +79,8 @@ def main(argv=None) -> int:
     p.add_argument("--noise-study", type=int, metavar="N", help="the false-positive study: N no-effect cases "
                    "per kind of noise")
     p.add_argument("--seed", type=int, default=5000, help="first random seed of the noise study's cases")
+    p.add_argument("--store", help="keep the studies' records in this folder as they finish (an interrupted "
+                   "study resumes there)")
     p.add_argument("--detection", type=int, metavar="N", help="the detection-limit study: N cases per effect "
                    "and multiple of its limit")
     p.add_argument("--two-effects", type=int, metavar="N", help="N cases with two hidden effects per kind")
@@ -148,7 +150,8 @@ def noise_study(args) -> int:
     records, failures = [], []
     for name, function, points in jobs:
         print(f"{name} noise study: {len(points)} cases on {args.workers} worker(s)", file=sys.stderr)
-        recs, fails, run = run_benchmark(function, points, workers=args.workers, progress=True)
+        store = None if not args.store else Path(args.store) / f"noise_{name.replace(', ', '_')}_{args.seed}"
+        recs, fails, run = run_benchmark(function, points, workers=args.workers, progress=True, folder=store)
         records += recs
         failures += [(name, i, reason) for i, reason in fails]
     print(false_positive_table(records))
@@ -165,7 +168,8 @@ def _run_jobs(jobs, args):
     records, failures = [], []
     for name, function, points in jobs:
         print(f"{name}: {len(points)} cases on {args.workers} worker(s)", file=sys.stderr)
-        recs, fails, run = run_benchmark(function, points, workers=args.workers, progress=True)
+        store = None if not args.store else Path(args.store) / f"{name.replace(' ', '_')}_{args.seed}"
+        recs, fails, run = run_benchmark(function, points, workers=args.workers, progress=True, folder=store)
         records += recs
         failures += [(name, i, reason) for i, reason in fails]
     return records, failures

@@ -408,6 +408,7 @@ class NoiseCheck:
     robust: float            # model-free estimate (median absolute second difference)
     used: int                # second differences it rests on
     misdeclared: bool
+    variance_p: float | None = None   # the base residuals' variance test against the declared sigma
 
     @property
     def ratio(self) -> float:
@@ -416,17 +417,28 @@ class NoiseCheck:
     def to_dict(self) -> dict:
         return {"declared_sigma": self.declared, "robust_sigma": self.robust, "ratio": self.ratio,
                 "second_differences": self.used, "misdeclared": self.misdeclared,
-                "threshold": MISDECLARED_RATIO}
+                "threshold": MISDECLARED_RATIO, "variance_p_value": self.variance_p}
 
 
-def check_declared_noise(r, groups, declared: float, mask=None) -> NoiseCheck:
+def check_declared_noise(r, groups, declared: float, mask=None, n_parameters: float | None = None,
+                         alpha: float = 0.01) -> NoiseCheck:
     """Is the declared sigma too low?  The white part of the noise estimated without a model
     (:func:`robust_sigma`: smooth model errors hardly change second differences, outliers do not
     move a median) above MISDECLARED_RATIO x the declared sigma says so.  AR(1) noise biases that
     estimate low (second differences of AR(1) noise have variance sigma^2 (6 - 8 rho + 2 rho^2)
     instead of 6 sigma^2), so correlated noise is never taken for misdeclared noise; a declared
-    sigma that is too high is not judged (it hides effects, it does not invent them)."""
+    sigma that is too high is not judged (it hides effects, it does not invent them).
+
+    With ``n_parameters`` (of the base model whose residuals ``r`` are) the residuals must also fail
+    the variance test against the declared sigma at ``alpha`` (sum r^2 / sigma^2 against chi-square
+    with n - k degrees of freedom): on a short series the median of a few second differences
+    scatters (22 of them: about 25 %), while residuals whose variance agrees with the declared
+    sigma never call it too low."""
     used = sum(max(ix.size - 2, 0) for ix in series(groups, mask))
     est = robust_sigma(r, groups, mask)
     bad = bool(used >= MISDECLARED_MIN and math.isfinite(est) and est > MISDECLARED_RATIO * declared)
-    return NoiseCheck(declared=float(declared), robust=float(est), used=int(used), misdeclared=bad)
+    p = None
+    if n_parameters is not None:
+        _, p = variance_test(r, declared, n_parameters, 0.0, mask)
+        bad = bad and p < alpha
+    return NoiseCheck(declared=float(declared), robust=float(est), used=int(used), misdeclared=bad, variance_p=p)
