@@ -398,6 +398,7 @@ def whiteness(r, groups, *, n_parameters: int, noise: NoiseFit, mask=None, alpha
 # -- is the declared noise level right? ------------------------------------------------
 MISDECLARED_RATIO = 1.5     # model-free noise estimate above this many declared sigmas: misdeclared
 MISDECLARED_MIN = 20        # second differences needed to judge it
+MISDECLARED_OUTLIER = 5.0   # points this many declared sigmas off their neighbours are left out of the judgement
 
 
 @dataclass(frozen=True)
@@ -433,12 +434,18 @@ def check_declared_noise(r, groups, declared: float, mask=None, n_parameters: fl
     the variance test against the declared sigma at ``alpha`` (sum r^2 / sigma^2 against chi-square
     with n - k degrees of freedom): on a short series the median of a few second differences
     scatters (22 of them: about 25 %), while residuals whose variance agrees with the declared
-    sigma never call it too low."""
-    used = sum(max(ix.size - 2, 0) for ix in series(groups, mask))
-    est = robust_sigma(r, groups, mask)
+    sigma never call it too low.  Both are judged without the gross errors at the declared sigma
+    (:func:`find_outliers`, MISDECLARED_OUTLIER sigma off their neighbours): three such points among
+    24 photocells spoil a third of the second differences and the variance, and would make right
+    noise look misdeclared."""
+    gross = find_outliers(r, groups, declared, threshold=MISDECLARED_OUTLIER,
+                          known=None if mask is None else ~np.asarray(mask, dtype=bool))
+    keep = ~gross
+    used = sum(max(ix.size - 2, 0) for ix in series(groups, keep))
+    est = robust_sigma(r, groups, keep)
     bad = bool(used >= MISDECLARED_MIN and math.isfinite(est) and est > MISDECLARED_RATIO * declared)
     p = None
     if n_parameters is not None:
-        _, p = variance_test(r, declared, n_parameters, 0.0, mask)
+        _, p = variance_test(r, declared, n_parameters, 0.0, keep)
         bad = bad and p < alpha
     return NoiseCheck(declared=float(declared), robust=float(est), used=int(used), misdeclared=bad, variance_p=p)

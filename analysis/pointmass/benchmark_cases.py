@@ -112,11 +112,12 @@ def run_plain_null_case(point: dict) -> dict:
 
 
 def plain_null_points(kinds=("straight_run", "traverse"), per_kind: int = 50, seed: int = 5000) -> list[dict]:
-    """``per_kind`` no-effect cases of each kind under each kind of noise (the false-positive study)."""
+    """``per_kind`` no-effect cases of each kind under each kind of noise (the false-positive study),
+    the kinds of noise taking turns (a study cut short has as many cases of each)."""
     from .independent import NOISE_KINDS
 
     return [{"kind": kind, "noise_kind": nk, "seed": seed + 1000 * k + i}
-            for kind in kinds for k, nk in enumerate(NOISE_KINDS) for i in range(per_kind)]
+            for i in range(per_kind) for kind in kinds for k, nk in enumerate(NOISE_KINDS)]
 
 
 # -- detection limits and two effects at once (the plain ODE) ---------------------------------
