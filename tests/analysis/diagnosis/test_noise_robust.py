@@ -100,6 +100,11 @@ def test_plain_traverse_under_each_kind_of_noise_names_no_effect(tmp_path, noise
     else:
         assert d.verdict == "none"
     assert len(d.outliers) == (3 if noise_kind == "outliers" else 0)
+    limits = {x.effect: x for x in d.detection_limits}      # load_friction: not applicable on a plane
+    assert set(limits) == {"velocity_friction", "reynolds_drag"}
+    crisis = limits["reynolds_drag"].parameters[0]
+    assert crisis.name == "drag_drop" and crisis.side == "above" and set(crisis.at) == {"v_crit"}
+    assert 0 < crisis.limit < 0.95 and "m/s" in limits["reynolds_drag"].text()
 
 
 @pytest.mark.parametrize("noise_kind", ["ar", "outliers"])
