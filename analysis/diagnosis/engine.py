@@ -37,6 +37,7 @@ OUTLIER_THRESHOLD = 5.0   # noise standard deviations off a local fit through th
 OUTLIER_PASSES = 3        # the ladder is run again (at most this often in all) when new outliers show
 OUTLIER_SHARE = 0.05      # at most this share of the components is left out as outliers
 OUTLIER_SHARE_UNORDERED = 0.01   # ... when a series has no order (no neighbours to judge a point by)
+OUTLIER_FEW = 3           # ... but a few gross errors may always be left out (3 among 24 photocells: 12 %)
 
 
 def load_experiment(case) -> Experiment:
@@ -57,12 +58,12 @@ def resolve_effects(kind: str, effects: Sequence[str | Effect]) -> list[Effect]:
 
 def _outliers(experiment, residuals, groups, flagged) -> np.ndarray:
     """Isolated gross errors judged from the neighbours (no model needed).  More than
-    OUTLIER_SHARE of the points off their neighbours is structure, not outliers: then none
-    are added."""
+    OUTLIER_SHARE of the points (and more than OUTLIER_FEW) off their neighbours is structure,
+    not outliers: then none are added."""
     ordered = getattr(experiment, "ordered", True)
     sigma = experiment.sigma or robust_sigma(residuals, groups, ~flagged, ordered=ordered)
     out = find_outliers(residuals, groups, sigma, threshold=OUTLIER_THRESHOLD, known=flagged, ordered=ordered)
-    return out if out.sum() <= max(2, _share(experiment) * out.size) else flagged
+    return out if out.sum() <= max(OUTLIER_FEW, _share(experiment) * out.size) else flagged
 
 
 def _share(experiment) -> float:
@@ -88,7 +89,7 @@ def _model_outliers(experiment, model: ModelFit, flagged) -> np.ndarray:
         h[used] = np.sum(q * q, axis=1)
     z = np.abs(r) / (sigma * np.sqrt(np.clip(1.0 - h, 1e-6, None)))
     out = flagged | (z > OUTLIER_THRESHOLD)
-    return out if out.sum() <= max(2, _share(experiment) * r.size) else flagged
+    return out if out.sum() <= max(OUTLIER_FEW, _share(experiment) * r.size) else flagged
 
 
 def _ladder(experiment, added_by_user, pool, flagged, *, auto, max_effects, rank_options, options, say,
