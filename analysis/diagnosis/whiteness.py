@@ -205,7 +205,8 @@ def find_outliers(r, groups, sigma: float, *, threshold: float = 5.0, window: in
     (``ordered`` False: farther than that from the series' median).
 
     The worst point is flagged first and left out of its neighbours' predictions,
-    then the next; smooth structure (a model error) moves a point together with
+    then the next; at the end every flagged point is judged again against its unflagged
+    neighbours; smooth structure (a model error) moves a point together with
     its neighbours and is not flagged.  ``known`` outliers stay flagged and out of
     the neighbours' fits.
     """
@@ -228,6 +229,14 @@ def find_outliers(r, groups, sigma: float, *, threshold: float = 5.0, window: in
                 break
             keep[j] = False
             flag[ix[j]] = True
+        # a point flagged early, while gross errors were still among its neighbours, is judged again
+        # against the clean neighbours (two errors 3 points apart made an innocent third look off)
+        for j in np.flatnonzero(~keep):
+            if known is not None and known[ix[j]]:
+                continue
+            if _local_deviation(x, j, keep, window) <= threshold * sigma:
+                keep[j] = True
+                flag[ix[j]] = False
     return flag
 
 
