@@ -165,3 +165,15 @@ def test_block_tests_are_chi_square_and_f_by_hand():
     f = (s1 / 60) / (s0 / 289)
     assert list(rep.tests) == ["variance[landmarks]"]
     assert rep.tests["variance[landmarks]"]["p_value"] == pytest.approx(stats.f.sf(f, 60, 289), rel=1e-12)
+
+
+def test_three_gross_errors_a_few_points_apart_are_found_without_an_innocent_neighbour():
+    """24 points, 10-sigma errors at 7, 12 and 15: flagged early while 12 and 15 were both among its
+    neighbours, point 13 or 14 looked off too (in 23 % of 200 draws before every flagged point was
+    judged again against its unflagged neighbours; 2.5 % after)."""
+    wrong = 0
+    for seed in range(50):
+        r = np.random.default_rng(seed).standard_normal(24)
+        r[[7, 12, 15]] += [-10.0, 10.0, 10.0]
+        wrong += list(np.flatnonzero(find_outliers(r, np.zeros(24, int), 1.0))) != [7, 12, 15]
+    assert wrong <= 3
