@@ -24,6 +24,7 @@ import numpy as np
 
 from ..cases.plausibility import ImplausibleData, PlausibilityWarning, base_misfit
 from .decision import Step, beyond_model_error, next_step, verdict
+from .detection import detection_limits
 from .effect import Effect
 from .experiment import Experiment
 from .model_fit import ModelFit, evaluate_model
@@ -38,6 +39,7 @@ OUTLIER_THRESHOLD = 5.0   # noise standard deviations off a local fit through th
 OUTLIER_PASSES = 3        # the ladder is run again (at most this often in all) when new outliers show
 OUTLIER_SHARE = 0.05      # at most this share of the components is left out as outliers
 OUTLIER_SHARE_UNORDERED = 0.01   # ... when a series has no order (no neighbours to judge a point by)
+OUTLIER_FEW = 3           # ... but a few gross errors may always be left out (3 among 24 photocells: 12 %)
 
 
 def load_experiment(case) -> Experiment:
@@ -58,12 +60,12 @@ def resolve_effects(kind: str, effects: Sequence[str | Effect]) -> list[Effect]:
 
 def _outliers(experiment, residuals, groups, flagged) -> np.ndarray:
     """Isolated gross errors judged from the neighbours (no model needed).  More than
-    OUTLIER_SHARE of the points off their neighbours is structure, not outliers: then none
-    are added."""
+    OUTLIER_SHARE of the points (and more than OUTLIER_FEW) off their neighbours is structure,
+    not outliers: then none are added."""
     ordered = getattr(experiment, "ordered", True)
     sigma = experiment.sigma or robust_sigma(residuals, groups, ~flagged, ordered=ordered)
     out = find_outliers(residuals, groups, sigma, threshold=OUTLIER_THRESHOLD, known=flagged, ordered=ordered)
-    return out if out.sum() <= max(2, _share(experiment) * out.size) else flagged
+    return out if out.sum() <= max(OUTLIER_FEW, _share(experiment) * out.size) else flagged
 
 
 def _share(experiment) -> float:
@@ -89,7 +91,7 @@ def _model_outliers(experiment, model: ModelFit, flagged) -> np.ndarray:
         h[used] = np.sum(q * q, axis=1)
     z = np.abs(r) / (sigma * np.sqrt(np.clip(1.0 - h, 1e-6, None)))
     out = flagged | (z > OUTLIER_THRESHOLD)
-    return out if out.sum() <= max(2, _share(experiment) * r.size) else flagged
+    return out if out.sum() <= max(OUTLIER_FEW, _share(experiment) * r.size) else flagged
 
 
 def _ladder(experiment, added_by_user, pool, flagged, *, auto, max_effects, rank_options, options, say,
@@ -192,7 +194,8 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     if experiment.sigma is not None and getattr(experiment, "ordered", True):
         # a declared noise level that is too low makes every effect look significant: judged first,
         # without a model (the white part of the residuals), and the diagnosis then estimates sigma
-        noise_check = check_declared_noise(base.residuals, groups, experiment.sigma)
+        noise_check = check_declared_noise(base.residuals, groups, experiment.sigma, n_parameters=base.n_parameters,
+                                           alpha=alpha)
         if noise_check.misdeclared:
             say(f"the residuals' white noise is {noise_check.ratio:.2g} x the declared sigma: estimating sigma")
             experiment = experiment.with_sigma(None)
@@ -257,6 +260,10 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
             structure = feature_shares(experiment, final)
         except Exception as exc:
             notes.append(f"the residuals could not be regressed on the features: {type(exc).__name__}: {exc}")
+    # what "not found" means: the smallest strength of each effect left out that these data would detect
+    limits = detection_limits(experiment, final, rungs[-1].effects, pool,
+                              rankings[-1].threshold if rankings else alpha,
+                              experiment.sigma if experiment.sigma is not None else final.noise.sigma)
     outlier_rows = [{"series": experiment.group_label(groups[i]), "index": int(i),
                      "residual": float(base.residuals[i])} for i in np.flatnonzero(flagged)]
     checks = {"base": experiment.checks(base.values, []),
@@ -269,4 +276,5 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
                                   seed=seed, candidates=None if candidates is None else [
                                       c if isinstance(c, str) else c.id for c in candidates]),
                      candidates=pool, seconds=time.perf_counter() - t0, notes=notes, rerun=diagnose,
-                     noise_check=noise_check, structure=structure, suspicions=suspicions)
+                     noise_check=noise_check, structure=structure, suspicions=suspicions,
+                     detection_limits=limits)

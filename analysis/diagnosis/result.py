@@ -91,6 +91,9 @@ class Diagnosis:
     suspicions: list = field(default_factory=list)
     """Checks the final model's effects failed (:class:`.suspicion.Suspicion`): they fit, but look like a
     stand-in for something else; each sets ``unexplained``."""
+    detection_limits: list = field(default_factory=list)
+    """For every effect not in the final model: the smallest strength these data would detect
+    (:mod:`.detection`)."""
 
     # -- views ---------------------------------------------------------------------------
     @property
@@ -159,6 +162,7 @@ class Diagnosis:
             "noise_check": self.noise_check.to_dict() if self.noise_check is not None else None,
             "structure": [s.to_dict() for s in self.structure[:5]],
             "suspicious": [s.to_dict() for s in self.suspicions],
+            "detection_limits": {d.effect: d.to_dict() for d in self.detection_limits},
             "generator": MARKER,
         }
         return json_value(doc, fallback=str)
@@ -274,6 +278,9 @@ class Diagnosis:
             lines += [f"note: {n}" for n in self.notes]
         lines.append("")
         lines.append(f"verdict: {self.verdict_text()}")
+        if self.detection_limits:
+            lines.append("effects not in the model (the smallest strength these data would detect):")
+            lines += [f"  {d.text()}" for d in self.detection_limits]
         return "\n".join(lines)
 
     def __str__(self) -> str:

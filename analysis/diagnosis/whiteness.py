@@ -205,7 +205,8 @@ def find_outliers(r, groups, sigma: float, *, threshold: float = 5.0, window: in
     (``ordered`` False: farther than that from the series' median).
 
     The worst point is flagged first and left out of its neighbours' predictions,
-    then the next; smooth structure (a model error) moves a point together with
+    then the next; at the end every flagged point is judged again against its unflagged
+    neighbours; smooth structure (a model error) moves a point together with
     its neighbours and is not flagged.  ``known`` outliers stay flagged and out of
     the neighbours' fits.
     """
@@ -228,6 +229,14 @@ def find_outliers(r, groups, sigma: float, *, threshold: float = 5.0, window: in
                 break
             keep[j] = False
             flag[ix[j]] = True
+        # a point flagged early, while gross errors were still among its neighbours, is judged again
+        # against the clean neighbours (two errors 3 points apart made an innocent third look off)
+        for j in np.flatnonzero(~keep):
+            if known is not None and known[ix[j]]:
+                continue
+            if _local_deviation(x, j, keep, window) <= threshold * sigma:
+                keep[j] = True
+                flag[ix[j]] = False
     return flag
 
 
@@ -398,6 +407,7 @@ def whiteness(r, groups, *, n_parameters: int, noise: NoiseFit, mask=None, alpha
 # -- is the declared noise level right? ------------------------------------------------
 MISDECLARED_RATIO = 1.5     # model-free noise estimate above this many declared sigmas: misdeclared
 MISDECLARED_MIN = 20        # second differences needed to judge it
+MISDECLARED_OUTLIER = 5.0   # points this many declared sigmas off their neighbours are left out of the judgement
 
 
 @dataclass(frozen=True)
@@ -408,6 +418,7 @@ class NoiseCheck:
     robust: float            # model-free estimate (median absolute second difference)
     used: int                # second differences it rests on
     misdeclared: bool
+    variance_p: float | None = None   # the base residuals' variance test against the declared sigma
 
     @property
     def ratio(self) -> float:
@@ -416,17 +427,34 @@ class NoiseCheck:
     def to_dict(self) -> dict:
         return {"declared_sigma": self.declared, "robust_sigma": self.robust, "ratio": self.ratio,
                 "second_differences": self.used, "misdeclared": self.misdeclared,
-                "threshold": MISDECLARED_RATIO}
+                "threshold": MISDECLARED_RATIO, "variance_p_value": self.variance_p}
 
 
-def check_declared_noise(r, groups, declared: float, mask=None) -> NoiseCheck:
+def check_declared_noise(r, groups, declared: float, mask=None, n_parameters: float | None = None,
+                         alpha: float = 0.01) -> NoiseCheck:
     """Is the declared sigma too low?  The white part of the noise estimated without a model
     (:func:`robust_sigma`: smooth model errors hardly change second differences, outliers do not
     move a median) above MISDECLARED_RATIO x the declared sigma says so.  AR(1) noise biases that
     estimate low (second differences of AR(1) noise have variance sigma^2 (6 - 8 rho + 2 rho^2)
     instead of 6 sigma^2), so correlated noise is never taken for misdeclared noise; a declared
-    sigma that is too high is not judged (it hides effects, it does not invent them)."""
-    used = sum(max(ix.size - 2, 0) for ix in series(groups, mask))
-    est = robust_sigma(r, groups, mask)
+    sigma that is too high is not judged (it hides effects, it does not invent them).
+
+    With ``n_parameters`` (of the base model whose residuals ``r`` are) the residuals must also fail
+    the variance test against the declared sigma at ``alpha`` (sum r^2 / sigma^2 against chi-square
+    with n - k degrees of freedom): on a short series the median of a few second differences
+    scatters (22 of them: about 25 %), while residuals whose variance agrees with the declared
+    sigma never call it too low.  Both are judged without the gross errors at the declared sigma
+    (:func:`find_outliers`, MISDECLARED_OUTLIER sigma off their neighbours): three such points among
+    24 photocells spoil a third of the second differences and the variance, and would make right
+    noise look misdeclared."""
+    gross = find_outliers(r, groups, declared, threshold=MISDECLARED_OUTLIER,
+                          known=None if mask is None else ~np.asarray(mask, dtype=bool))
+    keep = ~gross
+    used = sum(max(ix.size - 2, 0) for ix in series(groups, keep))
+    est = robust_sigma(r, groups, keep)
     bad = bool(used >= MISDECLARED_MIN and math.isfinite(est) and est > MISDECLARED_RATIO * declared)
-    return NoiseCheck(declared=float(declared), robust=float(est), used=int(used), misdeclared=bad)
+    p = None
+    if n_parameters is not None:
+        _, p = variance_test(r, declared, n_parameters, 0.0, keep)
+        bad = bad and p < alpha
+    return NoiseCheck(declared=float(declared), robust=float(est), used=int(used), misdeclared=bad, variance_p=p)
