@@ -30,8 +30,8 @@ import math
 from pathlib import Path
 
 from analysis.knobs import Knob
+from exudyn_models.dynamics.knobs import FRICTION, P_ULT
 from exudyn_models.snow import ElasticSnow, all_constants, law_class, law_names, laws_with
-from exudyn_models.turn.knobs import SHEAR_LIMIT
 
 from .component import (ComponentError, DeclaredVariables, StepRejected, input_, knob_parameter, knob_problem,
                         output, parameter)
@@ -39,11 +39,8 @@ from .exudyn_component import ExudynComponent, ExudynSystem
 
 STRAIGHT = 1.0e4      # m: the turn radius reported for a ski that does not carve a circle
 
-# the shared parameters with a physical meaning (ski and sledge FMUs), each declared once
-P_ULT = SHEAR_LIMIT.renamed("p_ult", default=100e3, closed="both",
-                            description="ultimate shear pressure: of the snow wall; 0: no wall")
-FRICTION = Knob("friction", 0.05, "", 0.0, None, description="coefficient of snow friction mu",
-                reference="Mössner, Eq. 2.1")
+# the shared parameters (ski and sledge FMUs), each declared once (the snow contact's P_ULT and FRICTION in
+# exudyn_models/dynamics/knobs.py, where skisnow sledge reads them too)
 ELEMENTS = Knob("elements", 16, "", 4, 200, kind="int", description="ANCF beam elements of a ski")
 SPECTRAL_RADIUS = Knob("spectral_radius", 0.5, "", 0.0, 1.0, description="generalized-alpha spectral radius")
 SHARED_KNOBS = (P_ULT, FRICTION, ELEMENTS, SPECTRAL_RADIUS)

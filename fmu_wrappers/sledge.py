@@ -17,21 +17,15 @@ import math
 
 from exudyn.itemInterface import LoadForceVector, MarkerBodyPosition
 
-from exudyn_models.dynamics.sledge import EDGE_ANGLE
+from exudyn_models.dynamics.knobs import SLEDGE_KNOBS
 
-from .component import ComponentError, DeclaredVariables, input_, knob_parameter, output, parameter
+from .component import DeclaredVariables, input_, knob_parameter, output
 from .ski import STRAIGHT, SnowSystemComponent, build_snow, check_knobs, snow_parameters
 
 
 #: the sledge FMU's own variables (after the shared ones of snow_parameters())
 SLEDGE_VARIABLES = (
-    parameter("mass", 75.0, "kg", "total mass of the sledge with its skis"),
-    knob_parameter(EDGE_ANGLE),
-    parameter("slope_angle", math.radians(13.0), "rad", "slope inclination (the thesis: 8 to 13 deg)"),
-    parameter("initial_track_angle", math.radians(20.0), "rad", "heading beta at the release"),
-    parameter("initial_speed", 3.0, "m/s", "speed at the release"),
-    parameter("track_width", 0.40, "m", "distance of the skis (assumption: not in the thesis)"),
-    parameter("com_height", 0.30, "m", "height of the centre of mass over the bindings (assumption)"),
+    *(knob_parameter(knob) for knob in SLEDGE_KNOBS),
     input_("push_force_x", 0.0, "N", "force on the frame along the slope's horizontal X"),
     input_("push_force_y", 0.0, "N", "force on the frame down the fall line Y"),
     output("com_x", 0.0, "m", "centre of mass X on the slope"),
@@ -69,13 +63,7 @@ class SledgeComponent(SnowSystemComponent):
 
         v = self.values
         ski, snow, friction, guidance = build_snow(v, self.model_name)
-        for name, rule in (("mass", v["mass"] > 0), ("track_width", v["track_width"] > 0),
-                           ("com_height", v["com_height"] > 0), ("initial_speed", v["initial_speed"] >= 0)):
-            if not rule:
-                raise ComponentError(f"{self.model_name}: parameter {name} must be > 0, got {v[name]!r}")
-        check_knobs((EDGE_ANGLE,), v, self.model_name)
-        if not 0.0 <= v["slope_angle"] < math.pi / 2:
-            raise ComponentError(f"{self.model_name}: parameter slope_angle must lie in [0, 90) deg")
+        check_knobs(SLEDGE_KNOBS, v, self.model_name)
         def make():
             model = Sledge(ski, snow, mass=v["mass"], edge_angle=v["edge_angle"], slope=v["slope_angle"],
                            heading=v["initial_track_angle"], track_width=v["track_width"],

@@ -30,12 +30,12 @@ from exudyn.itemInterface import (CoordinateConstraint, LoadMassProportional, Ma
                                   ObjectJointGeneric, ObjectRigidBody)
 
 from analysis.cases.plausibility import check_radians
-from analysis.knobs import Knob
 
 from ..foundation import CoulombFriction, SideGuidance, StillSnow
 from ..ski import Ski
 from ..snow.base import SnowLaw
 from .flexible_ski import FlexibleSki, Placement
+from .knobs import COM_HEIGHT, EDGE_ANGLE, INITIAL_SPEED, INITIAL_TRACK_ANGLE, MASS, SLOPE_ANGLE, TRACK_WIDTH
 from .settle import set_initial_velocities, sink_until_carried, solve_settled
 from .snow_system import SnowContactSystem
 
@@ -49,36 +49,30 @@ def _rot_z(psi: float) -> np.ndarray:
     return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
 
-#: The edge angle of both skis, declared once (the model, ``skisnow sledge --edge-deg`` and the sledge FMU
-#: read it): the thesis's sledge ran at 18 deg; both skis stand on their left edges, 0 < angle < 90 deg.
-EDGE_ANGLE = Knob("edge_angle", math.radians(18.0), "rad", lower=0.0, upper=math.pi / 2, closed="neither",
-                  description="edge angle of both skis, on their left edges", reference="Mössner, Sec. 4.3.1: 18 deg")
-
-
 class Sledge(SnowContactSystem):
     """Rigid frame of total mass ``mass`` [kg] (skis included) on two copies of ``ski``.
 
     ``edge_angle`` [rad] (> 0, both skis on their left edges), ``slope`` [rad],
     ``heading`` [rad] the initial track angle beta.  Frame: ``track_width``
     [m] between the skis, centre of mass ``com_height`` [m] above the bindings,
-    inertia of a uniform box ``frame_size`` (length, width, height) [m].
+    inertia of a uniform box ``frame_size`` (length, width, height) [m].  The defaults and valid
+    ranges are the declarations of :mod:`.knobs` (``MASS``, ``EDGE_ANGLE``, ``SLOPE_ANGLE``,
+    ``INITIAL_TRACK_ANGLE``, ``TRACK_WIDTH``, ``COM_HEIGHT``).
     """
 
-    def __init__(self, ski: Ski, snow: SnowLaw, *, mass: float = 75.0, edge_angle: float = EDGE_ANGLE.default,
-                 slope: float = math.radians(13.0), heading: float = math.radians(20.0),
-                 track_width: float = 0.40, com_height: float = 0.30,
+    def __init__(self, ski: Ski, snow: SnowLaw, *, mass: float = MASS.default, edge_angle: float = EDGE_ANGLE.default,
+                 slope: float = SLOPE_ANGLE.default, heading: float = INITIAL_TRACK_ANGLE.default,
+                 track_width: float = TRACK_WIDTH.default, com_height: float = COM_HEIGHT.default,
                  frame_size: tuple[float, float, float] = (1.0, 0.5, 0.3), elements: int = 24, gauss: int = 4,
                  friction: CoulombFriction | None = None, guidance: SideGuidance | None = None,
                  groove_cell: float = 0.01, assemble: bool = True):
-        for name, value in (("mass", mass), ("track_width", track_width), ("com_height", com_height)):
-            if not (value > 0 and math.isfinite(value)):
-                raise ValueError(f"sledge {name} must be > 0, got {value!r}")
-        check_radians(edge_angle, "sledge edge_angle", lower=-2 * math.pi, upper=2 * math.pi)  # degrees refused
-        check_radians(slope, "slope", lower=0.0, upper=math.pi / 2)
+        # degrees passed as radians are refused with the conversion, then each value by its declaration
+        check_radians(edge_angle, "sledge edge_angle", lower=-2 * math.pi, upper=2 * math.pi)
+        check_radians(slope, "slope", lower=SLOPE_ANGLE.lower, upper=SLOPE_ANGLE.upper)
         check_radians(heading, "heading", lower=-2 * math.pi, upper=2 * math.pi)
-        if EDGE_ANGLE.check(float(edge_angle)):
-            raise ValueError(f"sledge edge angle must lie in ({math.degrees(EDGE_ANGLE.lower):g}, "
-                             f"{math.degrees(EDGE_ANGLE.upper):g}) deg, got {math.degrees(edge_angle):.4g} deg")
+        for knob, value in ((MASS, mass), (EDGE_ANGLE, edge_angle), (SLOPE_ANGLE, slope),
+                            (INITIAL_TRACK_ANGLE, heading), (TRACK_WIDTH, track_width), (COM_HEIGHT, com_height)):
+            knob.validate(value, owner="sledge")
         self.edge_angle, self.heading0 = float(edge_angle), float(heading)
         self.track_width, self.com_height, self.frame_size = float(track_width), float(com_height), tuple(frame_size)
         R = _rot_z(heading)
@@ -154,8 +148,7 @@ class Sledge(SnowContactSystem):
 
     def release(self, speed: float = 0.0) -> None:
         """Let go of the frame, moving at ``speed`` [m/s] along its heading."""
-        if not (math.isfinite(speed) and speed >= 0):
-            raise ValueError(f"release speed must be >= 0 m/s, got {speed!r}")
+        speed = INITIAL_SPEED.validate(speed, owner="sledge release")
         self._hold(False)
         sd = self.mbs.systemData
         v = np.zeros(sd.ODE2Size())

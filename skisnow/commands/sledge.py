@@ -11,28 +11,30 @@ import json
 import math
 import sys
 
+from exudyn_models.dynamics import knobs as K
+
 from ..output import check_folder
 from . import add_parents_argument, say
+from .knob_options import add_knob_argument, check_knob_argument
 from .snow_options import add_snow_arguments, snow_from_arguments
 
 SUMMARY = "sledge-summary.json"
 DEFAULT_OUT = "skisnow-output/sledge"
 OUTPUTS = ("sledge.png", "sledge.csv", SUMMARY)
 
+#: the options made from the declarations of exudyn_models/dynamics/knobs.py: (knob at the user's edge, flag)
+KNOB_OPTIONS = ((K.P_ULT, "--p-ult"), (K.FRICTION, "--friction"), (K.EDGE_ANGLE.in_degrees(), "--edge-deg"),
+                (K.SLOPE_ANGLE.in_degrees(), "--slope-deg"), (K.INITIAL_TRACK_ANGLE.in_degrees(), "--heading-deg"),
+                (K.INITIAL_SPEED, "--speed"), (K.MASS, "--mass"), (K.TRACK_WIDTH, "--track-width"),
+                (K.COM_HEIGHT, "--com-height"))
+
 
 def register(subparsers) -> None:
     p = subparsers.add_parser("sledge", help="release the sledge on two flexible skis on a slope and plot its track")
     p.add_argument("--ski", default="4.1-H", help="ski preset (default 4.1-H, Head Cyber Space of Tab. 4.1)")
     add_snow_arguments(p)
-    p.add_argument("--p-ult", type=float, default=100e3, help="ultimate shear pressure of the snow [Pa]")
-    p.add_argument("--friction", type=float, default=0.05, help="snow friction coefficient")
-    p.add_argument("--edge-deg", type=float, default=None,
-                   help="edge angle of both skis [deg], above 0 and below 90 (default: the thesis's sledge, "
-                        "Mössner Sec. 4.3.1)")
-    p.add_argument("--slope-deg", type=float, default=13.0, help="slope inclination [deg]")
-    p.add_argument("--heading-deg", type=float, default=20.0, help="track angle at the release [deg] (0: traverse)")
-    p.add_argument("--speed", type=float, default=3.0, help="speed at the release [m/s]")
-    p.add_argument("--mass", type=float, default=75.0, help="sledge mass with skis [kg]")
+    for knob, flag in KNOB_OPTIONS:
+        add_knob_argument(p, knob, flag)
     p.add_argument("--time", type=float, default=3.0, help="simulated time [s]")
     p.add_argument("--step", type=float, default=5e-3, help="time step [s]")
     p.add_argument("--elements", type=int, default=24, help="ANCF elements per ski")
@@ -52,34 +54,28 @@ def run(args) -> int:
 
     from exudyn_models.dynamics import SettlingError, SimulationError, Sledge, simulate
     from exudyn_models.dynamics.plots import key_figures, plot_sledge, sledge_table
-    from exudyn_models.dynamics.sledge import EDGE_ANGLE
     from exudyn_models.foundation import CoulombFriction, SideGuidance
     from exudyn_models.ski import preset
 
-    for name in ("p_ult", "mass", "time", "step"):
-        _positive(name.replace("_", "-"), getattr(args, name))
-    edge = EDGE_ANGLE.default if args.edge_deg is None else math.radians(args.edge_deg)
-    if EDGE_ANGLE.check(edge):
-        raise ValueError(f"--edge-deg must lie in ({math.degrees(EDGE_ANGLE.lower):g}, "
-                         f"{math.degrees(EDGE_ANGLE.upper):g}), got {args.edge_deg:g} ({EDGE_ANGLE.reference})")
+    for name in ("time", "step"):
+        _positive(name, getattr(args, name))
+    for knob, flag in KNOB_OPTIONS:
+        check_knob_argument(knob, getattr(args, knob.name), flag)
     snow = snow_from_arguments(args)
-    if not 0 <= args.slope_deg < 60:
-        raise ValueError(f"--slope-deg must lie in [0, 60), got {args.slope_deg}")
-    if args.speed < 0 or args.friction < 0:
-        raise ValueError("--speed and --friction must be >= 0")
     out = check_folder(args.out, "--out", parents=args.parents or args.out == DEFAULT_OUT)
     clash = [n for n in OUTPUTS if (out / n).exists()]
     if clash and not (out / SUMMARY).is_file() and not args.overwrite:
         raise FileExistsError(f"{out} already holds {', '.join(clash)} not written by 'skisnow sledge'; "
                               f"choose another --out or pass --overwrite")
-    sledge = Sledge(preset(args.ski), snow, mass=args.mass, edge_angle=edge,
-                    slope=math.radians(args.slope_deg), heading=math.radians(args.heading_deg),
-                    elements=args.elements, friction=CoulombFriction(args.friction) if args.friction else None,
-                    guidance=SideGuidance(args.p_ult))
+    sledge = Sledge(preset(args.ski), snow, mass=args.mass, edge_angle=math.radians(args.edge_angle_deg),
+                    slope=math.radians(args.slope_angle_deg), heading=math.radians(args.initial_track_angle_deg),
+                    track_width=args.track_width, com_height=args.com_height, elements=args.elements,
+                    friction=CoulombFriction(args.friction) if args.friction else None,
+                    guidance=SideGuidance(args.p_ult) if args.p_ult else None)
     print(f"settling the sledge ({args.elements} elements per ski, {snow.describe()})", file=sys.stderr)
     try:
         sledge.settle()
-        sledge.release(args.speed)
+        sledge.release(args.initial_speed)
         result = simulate(sledge, args.time, args.step, observe_every=max(1, int(round(0.01 / args.step))),
                           progress=say)
     except (SettlingError, SimulationError) as exc:

@@ -101,7 +101,7 @@ def test_other_api_edges_refuse_degrees():
     with pytest.raises(ValueError, match="sledge edge_angle = 18 rad is more than a full turn"):
         Sledge(ski, snow, edge_angle=18.0)
     with pytest.warns(PlausibilityWarning, match="heading = 4 rad is more than half a turn"), \
-            pytest.raises(ValueError, match="sledge edge angle must lie in"):
+            pytest.raises(ValueError, match="sledge: edge_angle must lie in"):
         Sledge(ski, snow, heading=4.0, edge_angle=2.0)
 
 
