@@ -30,7 +30,7 @@ import math
 from pathlib import Path
 
 from analysis.knobs import Knob
-from exudyn_models.dynamics.knobs import FRICTION, P_ULT
+from exudyn_models.dynamics.knobs import ELEMENTS, FRICTION, P_ULT
 from exudyn_models.snow import ElasticSnow, all_constants, law_class, law_names, laws_with
 
 from .component import (ComponentError, DeclaredVariables, StepRejected, input_, knob_parameter, knob_problem,
@@ -39,9 +39,9 @@ from .exudyn_component import ExudynComponent, ExudynSystem
 
 STRAIGHT = 1.0e4      # m: the turn radius reported for a ski that does not carve a circle
 
-# the shared parameters (ski and sledge FMUs), each declared once (the snow contact's P_ULT and FRICTION in
+# the shared parameters (ski and sledge FMUs), each declared once (the snow contact's P_ULT, FRICTION and the
+# skis' ELEMENTS in
 # exudyn_models/dynamics/knobs.py, where skisnow sledge reads them too)
-ELEMENTS = Knob("elements", 16, "", 4, 200, kind="int", description="ANCF beam elements of a ski")
 SPECTRAL_RADIUS = Knob("spectral_radius", 0.5, "", 0.0, 1.0, description="generalized-alpha spectral radius")
 SHARED_KNOBS = (P_ULT, FRICTION, ELEMENTS, SPECTRAL_RADIUS)
 

@@ -35,7 +35,8 @@ from ..foundation import CoulombFriction, SideGuidance, StillSnow
 from ..ski import Ski
 from ..snow.base import SnowLaw
 from .flexible_ski import FlexibleSki, Placement
-from .knobs import COM_HEIGHT, EDGE_ANGLE, INITIAL_SPEED, INITIAL_TRACK_ANGLE, MASS, SLOPE_ANGLE, TRACK_WIDTH
+from .knobs import (COM_HEIGHT, EDGE_ANGLE, INITIAL_SPEED, INITIAL_TRACK_ANGLE, MASS, SLEDGE_ELEMENTS, SLOPE_ANGLE,
+                    TRACK_WIDTH)
 from .settle import set_initial_velocities, sink_until_carried, solve_settled
 from .snow_system import SnowContactSystem
 
@@ -63,15 +64,16 @@ class Sledge(SnowContactSystem):
     def __init__(self, ski: Ski, snow: SnowLaw, *, mass: float = MASS.default, edge_angle: float = EDGE_ANGLE.default,
                  slope: float = SLOPE_ANGLE.default, heading: float = INITIAL_TRACK_ANGLE.default,
                  track_width: float = TRACK_WIDTH.default, com_height: float = COM_HEIGHT.default,
-                 frame_size: tuple[float, float, float] = (1.0, 0.5, 0.3), elements: int = 24, gauss: int = 4,
-                 friction: CoulombFriction | None = None, guidance: SideGuidance | None = None,
+                 frame_size: tuple[float, float, float] = (1.0, 0.5, 0.3), elements: int = SLEDGE_ELEMENTS.default,
+                 gauss: int = 4, friction: CoulombFriction | None = None, guidance: SideGuidance | None = None,
                  groove_cell: float = 0.01, assemble: bool = True):
         # degrees passed as radians are refused with the conversion, then each value by its declaration
         check_radians(edge_angle, "sledge edge_angle", lower=-2 * math.pi, upper=2 * math.pi)
         check_radians(slope, "slope", lower=SLOPE_ANGLE.lower, upper=SLOPE_ANGLE.upper)
         check_radians(heading, "heading", lower=-2 * math.pi, upper=2 * math.pi)
         for knob, value in ((MASS, mass), (EDGE_ANGLE, edge_angle), (SLOPE_ANGLE, slope),
-                            (INITIAL_TRACK_ANGLE, heading), (TRACK_WIDTH, track_width), (COM_HEIGHT, com_height)):
+                            (INITIAL_TRACK_ANGLE, heading), (TRACK_WIDTH, track_width), (COM_HEIGHT, com_height),
+                            (SLEDGE_ELEMENTS, elements)):
             knob.validate(value, owner="sledge")
         self.edge_angle, self.heading0 = float(edge_angle), float(heading)
         self.track_width, self.com_height, self.frame_size = float(track_width), float(com_height), tuple(frame_size)

@@ -26,7 +26,7 @@ OUTPUTS = ("sledge.png", "sledge.csv", SUMMARY)
 KNOB_OPTIONS = ((K.P_ULT, "--p-ult"), (K.FRICTION, "--friction"), (K.EDGE_ANGLE.in_degrees(), "--edge-deg"),
                 (K.SLOPE_ANGLE.in_degrees(), "--slope-deg"), (K.INITIAL_TRACK_ANGLE.in_degrees(), "--heading-deg"),
                 (K.INITIAL_SPEED, "--speed"), (K.MASS, "--mass"), (K.TRACK_WIDTH, "--track-width"),
-                (K.COM_HEIGHT, "--com-height"))
+                (K.COM_HEIGHT, "--com-height"), (K.SLEDGE_ELEMENTS, "--elements"))
 
 
 def register(subparsers) -> None:
@@ -37,7 +37,6 @@ def register(subparsers) -> None:
         add_knob_argument(p, knob, flag)
     p.add_argument("--time", type=float, default=3.0, help="simulated time [s]")
     p.add_argument("--step", type=float, default=5e-3, help="time step [s]")
-    p.add_argument("--elements", type=int, default=24, help="ANCF elements per ski")
     p.add_argument("--out", default=DEFAULT_OUT, help=f"output folder (default {DEFAULT_OUT})")
     p.add_argument("--overwrite", action="store_true", help="replace files that skisnow did not write")
     add_parents_argument(p)

@@ -14,11 +14,13 @@ from skisnow.commands.sledge import KNOB_OPTIONS
 # the declaration, the argument of Sledge(...) it checks (None: checked by release())
 MODEL_ARGUMENTS = [(K.MASS, "mass"), (K.EDGE_ANGLE, "edge_angle"), (K.SLOPE_ANGLE, "slope"),
                    (K.INITIAL_TRACK_ANGLE, "heading"), (K.TRACK_WIDTH, "track_width"),
-                   (K.COM_HEIGHT, "com_height")]
+                   (K.COM_HEIGHT, "com_height"), (K.SLEDGE_ELEMENTS, "elements")]
 
 
 def outside(knob):
     """A value just outside the declared range (an open end itself where there is one)."""
+    if knob.kind == "int":
+        return knob.upper + 1
     if knob.upper is not None:
         return knob.upper if knob.closed in ("left", "neither") else knob.upper * 1.01
     return knob.lower if knob.closed in ("right", "neither") else knob.lower - 1.0
@@ -26,7 +28,7 @@ def outside(knob):
 
 def test_every_sledge_knob_is_an_option_of_the_command():
     names = {knob.name for knob, _ in KNOB_OPTIONS}
-    for knob in K.SLEDGE_KNOBS + (K.P_ULT, K.FRICTION):
+    for knob in K.SLEDGE_KNOBS + (K.P_ULT, K.FRICTION, K.SLEDGE_ELEMENTS):
         assert knob.name in names or f"{knob.name}_deg" in names, knob.name
 
 
@@ -58,7 +60,7 @@ def test_the_fmu_variables_are_the_declarations():
     from fmu_wrappers.units import fmi_unit
 
     variables = {v.name: v for v in SledgeComponent.variables}
-    for knob in K.SLEDGE_KNOBS + (K.P_ULT, K.FRICTION):
+    for knob in K.SLEDGE_KNOBS + (K.P_ULT, K.FRICTION, K.ELEMENTS):
         v = variables[knob.name]
         assert (v.causality, v.start, v.unit) == ("parameter", knob.default, fmi_unit(knob.unit)), knob.name
 
@@ -83,7 +85,7 @@ def test_the_model_refuses_a_value_outside_the_declared_range(knob, argument):
     from exudyn_models.snow import ElasticSnow
 
     with pytest.raises(ValueError, match=f"^sledge: {knob.name} must ") as error:
-        Sledge(preset("4.1-H"), ElasticSnow(6.25e6), elements=4, assemble=False, **{argument: outside(knob)})
+        Sledge(preset("4.1-H"), ElasticSnow(6.25e6), assemble=False, **{"elements": 4, argument: outside(knob)})
     assert knob.requirement() in str(error.value)
 
 
