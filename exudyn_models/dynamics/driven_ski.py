@@ -41,6 +41,7 @@ from analysis.cases.plausibility import check_radians
 from ..beam.mesh import BOOT_HALF_LENGTH
 from ..foundation import CarvingFrame, CoulombFriction, SideGuidance
 from ..foundation.traction import cross
+from .knobs import SLEDGE_ELEMENTS
 from ..ski import Ski
 from ..snow.base import SnowLaw
 from .binding import BindingLoads
@@ -63,7 +64,7 @@ class DrivenSki(SnowContactSystem):
 
     def __init__(self, ski: Ski, snow: SnowLaw, *, drive: str = "loads", edge_control: str = "angle",
                  speed: float = 10.0, slope: float = 0.0, track_angle: float = 0.0, edge_angle: float = 0.0,
-                 turn_radius: str | float = "ski", elements: int = 24, gauss: int = 4,
+                 turn_radius: str | float = "ski", elements: int = SLEDGE_ELEMENTS.default, gauss: int = 4,
                  friction: CoulombFriction | None = None, guidance: SideGuidance | None = None,
                  groove_cell: float = 0.01, boot_half_length: float = BOOT_HALF_LENGTH, gravity: bool = True):
         check_radians(slope, "slope", lower=0.0, upper=math.pi / 2)

@@ -37,6 +37,7 @@ from exudyn.itemInterface import NodePointSlope23
 from ..beam.elements import Beam3D
 from ..beam.mesh import BOOT_HALF_LENGTH, Mesh, make_mesh, section_data
 from ..foundation import PointMaps
+from .knobs import SLEDGE_ELEMENTS
 from ..ski import Ski
 
 COORDINATES_PER_NODE = Beam3D.coordinates_per_node
@@ -78,7 +79,7 @@ class FlexibleSki:
     ``commit_spacing`` [m] the station spacing at which a groove is written.
     """
 
-    def __init__(self, ski: Ski, placement: Placement = Placement(), *, elements: int = 24, gauss: int = 4,
+    def __init__(self, ski: Ski, placement: Placement = Placement(), *, elements: int = SLEDGE_ELEMENTS.default, gauss: int = 4,
                  boot_half_length: float = BOOT_HALF_LENGTH, name: str | None = None):
         self.ski, self.placement, self.name = ski, placement, name or ski.name
         self.gauss = int(gauss)
