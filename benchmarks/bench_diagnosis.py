@@ -147,13 +147,7 @@ def noise_study(args) -> int:
     if "turn_track" in kinds:
         jobs.append(("turn_track", run_turn_null_case, turn_null_points(per_kind=args.noise_study, seed=args.seed)))
     t0 = time.perf_counter()
-    records, failures = [], []
-    for name, function, points in jobs:
-        print(f"{name} noise study: {len(points)} cases on {args.workers} worker(s)", file=sys.stderr)
-        store = None if not args.store else Path(args.store) / f"noise_{name.replace(', ', '_')}_{args.seed}"
-        recs, fails, run = run_benchmark(function, points, workers=args.workers, progress=True, folder=store)
-        records += recs
-        failures += [(name, i, reason) for i, reason in fails]
+    records, failures = _run_jobs(jobs, args, prefix="noise_")
     print(false_positive_table(records))
     print(f"wall time {time.perf_counter() - t0:.0f} s for {len(records)} cases; {len(failures)} failed")
     for name, i, reason in failures:
@@ -164,11 +158,14 @@ def noise_study(args) -> int:
     return 0
 
 
-def _run_jobs(jobs, args):
+def _run_jobs(jobs, args, prefix: str = ""):
+    """Run each (name, function, points) job on the workers; the records and (name, point, reason) failures.
+    With ``--store`` each job's records are kept as they finish in STORE/<prefix><name>_<seed>."""
     records, failures = [], []
     for name, function, points in jobs:
-        print(f"{name}: {len(points)} cases on {args.workers} worker(s)", file=sys.stderr)
-        store = None if not args.store else Path(args.store) / f"{name.replace(' ', '_')}_{args.seed}"
+        print(f"{prefix.rstrip('_').replace('_', ' ')} {name}: {len(points)} cases on {args.workers} worker(s)".lstrip(),
+              file=sys.stderr)
+        store = None if not args.store else Path(args.store) / f"{prefix}{name.replace(', ', '_').replace(' ', '_')}_{args.seed}"
         recs, fails, run = run_benchmark(function, points, workers=args.workers, progress=True, folder=store)
         records += recs
         failures += [(name, i, reason) for i, reason in fails]
