@@ -88,13 +88,18 @@ class Knob:
                 number = value
             if isinstance(number, float) or (self.kind == "int" and isinstance(number, int)):
                 value = number
-        problem = self.check(value)
-        if problem:
-            where = f"{owner}: " if owner else ""
-            source = f" ({self.reference})" if self.reference else ""
-            raise ValueError(f"{where}{self.name} must {self.requirement()}, got {problem.split(' is ')[0]}"
-                             f"{source}")
+        complaint = self.complaint(value)
+        if complaint:
+            raise ValueError(f"{owner}: {complaint}" if owner else complaint)
         return int(value) if self.kind == "int" else value
+
+    def complaint(self, value: Any) -> str | None:
+        """'<name> must <requirement>, got <value> (<reference>)' when ``value`` is not valid, else None."""
+        problem = self.check(value)
+        if problem is None:
+            return None
+        source = f" ({self.reference})" if self.reference else ""
+        return f"{self.name} must {self.requirement()}, got {problem.split(' is ')[0]}{source}"
 
     def requirement(self) -> str:
         """What a valid value is, in words: 'be a positive finite number', 'lie in [1, inf)', ..."""

@@ -149,12 +149,7 @@ def noise_study(args) -> int:
     t0 = time.perf_counter()
     records, failures = _run_jobs(jobs, args, prefix="noise_")
     print(false_positive_table(records))
-    print(f"wall time {time.perf_counter() - t0:.0f} s for {len(records)} cases; {len(failures)} failed")
-    for name, i, reason in failures:
-        print(f"  failed: {name} point {i}: {reason}")
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    (out / f"noise_study_{args.seed}.json").write_text(json.dumps({"records": records}, indent=1, default=str))
+    _write(args, "noise_study", records, failures, t0)
     return 0
 
 

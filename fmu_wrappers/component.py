@@ -89,29 +89,32 @@ def parameter(name, start, unit=DIMENSIONLESS, description="", tunable=False) ->
     return Variable(name, "parameter", start, unit, description, "tunable" if tunable else "fixed")
 
 
-def knob_parameter(knob, name: str | None = None, tunable: bool = False) -> Variable:
-    """The parameter of a model's declared knob (``analysis.knobs.Knob``): its default, SI unit,
-    meaning and reference, under ``name`` (default the knob's)."""
+def _knob_fields(knob, name: str | None) -> tuple:
+    """(name, start, FMI unit, description with the reference) of a declared knob."""
     from .units import fmi_unit
 
     reference = f" ({knob.reference})" if knob.reference else ""
-    return parameter(name or knob.name, knob.default, fmi_unit(knob.unit), f"{knob.description}{reference}", tunable)
+    return name or knob.name, knob.default, fmi_unit(knob.unit), f"{knob.description}{reference}"
 
 
-def knob_problem(knob, value) -> str | None:
-    """'<name> must <requirement>, got <value> (<reference>)' when ``value`` is outside the knob's
-    declared range, else None: the words of a component's ComponentError or StepRejected."""
-    if knob.check(value) is None:
-        return None
-    return f"{knob.name} must {knob.requirement()}, got {value!r}" + (f" ({knob.reference})" if knob.reference else "")
+def knob_parameter(knob, name: str | None = None, tunable: bool = False) -> Variable:
+    """The parameter of a model's declared knob (``analysis.knobs.Knob``): its default, SI unit,
+    meaning and reference, under ``name`` (default the knob's)."""
+    return parameter(*_knob_fields(knob, name), tunable)
 
 
 def knob_input(knob, name: str | None = None) -> Variable:
     """The input of a model's declared knob, as :func:`knob_parameter`: its default is the start value."""
-    from .units import fmi_unit
+    return input_(*_knob_fields(knob, name))
 
-    reference = f" ({knob.reference})" if knob.reference else ""
-    return input_(name or knob.name, knob.default, fmi_unit(knob.unit), f"{knob.description}{reference}")
+
+def check_knobs(knobs, values: dict, name: str, error: type = None, what: str = "parameter") -> None:
+    """Raise ``error`` (default ComponentError) '<name>: <what> <problem>' for the first of ``knobs``
+    whose value in ``values`` is outside its declared range."""
+    for knob in knobs:
+        problem = knob.complaint(values[knob.name])
+        if problem:
+            raise (error or ComponentError)(f"{name}: {what} {problem}")
 
 
 def input_(name, start, unit=DIMENSIONLESS, description="") -> Variable:

@@ -33,7 +33,7 @@ from analysis.knobs import Knob
 from exudyn_models.dynamics.knobs import ELEMENTS, FRICTION, P_ULT
 from exudyn_models.snow import ElasticSnow, all_constants, law_class, law_names, laws_with
 
-from .component import (ComponentError, DeclaredVariables, StepRejected, input_, knob_parameter, knob_problem,
+from .component import (ComponentError, DeclaredVariables, StepRejected, check_knobs, input_, knob_parameter,
                         output, parameter)
 from .exudyn_component import ExudynComponent, ExudynSystem
 
@@ -133,14 +133,6 @@ def build_snow(values: dict, name: str):
     mu, p_ult = float(values["friction"]), float(values["p_ult"])
     return (ski, snow, CoulombFriction(mu) if mu > 0 else None,
             SideGuidance(p_ult) if p_ult > 0 else None)
-
-
-def check_knobs(knobs, values: dict, name: str) -> None:
-    """ComponentError naming the first parameter of ``knobs`` outside its declared range."""
-    for knob in knobs:
-        problem = knob_problem(knob, values[knob.name])
-        if problem:
-            raise ComponentError(f"{name}: parameter {problem}")
 
 
 def solver_settings_for(values: dict):
@@ -255,9 +247,7 @@ class SkiComponent(SnowSystemComponent):
 
     def _apply_inputs(self) -> None:
         m, v = self.model, self.values
-        problem = knob_problem(SPEED, v["speed"])
-        if problem:
-            raise StepRejected(f"{self.model_name}: tunable parameter {problem}")
+        check_knobs([SPEED], v, self.model_name, StepRejected, "tunable parameter")
         m.set_speed(v["speed"])
         try:
             if m.drive == "loads":

@@ -46,7 +46,7 @@ import math
 
 import numpy as np
 
-from .component import (Component, ComponentError, StepRejected, input_, knob_input, knob_parameter, knob_problem,
+from .component import (Component, ComponentError, StepRejected, check_knobs, input_, knob_input, knob_parameter,
                         output, parameter)
 from .skier_knobs import MAX_INTERNAL_STEP, PARAMETERS, SPEED, TUNABLE, TURN_RADIUS
 
@@ -120,10 +120,7 @@ class SkierComponent(Component):
     # -- Component hooks ----------------------------------------------------------------
     def _build(self) -> None:
         p = self.values
-        for knob in PARAMETERS:
-            problem = knob_problem(knob, p[knob.name])
-            if problem:
-                raise ComponentError(f"{self.model_name}: parameter {problem}")
+        check_knobs(PARAMETERS, p, self.model_name)
         self._check_step_inputs()
         beta = p["initial_track_angle"]
         _, _, w, w_t = self._inputs()
@@ -134,11 +131,8 @@ class SkierComponent(Component):
             self.y = np.array([w, w_t, 0.0, beta, 0.0, 0.0])
 
     def _check_step_inputs(self) -> None:
-        p = self.values
-        for kind, knob in [("input", SPEED), ("input", TURN_RADIUS)] + [("tunable", k) for k in TUNABLE]:
-            problem = knob_problem(knob, p[knob.name])
-            if problem:
-                raise StepRejected(f"{self.model_name}: {kind} {problem}")
+        check_knobs([SPEED, TURN_RADIUS], self.values, self.model_name, StepRejected, "input")
+        check_knobs(TUNABLE, self.values, self.model_name, StepRejected, "tunable")
 
     def _advance(self, dt: float) -> None:
         self._check_step_inputs()

@@ -19,8 +19,8 @@ from exudyn.itemInterface import LoadForceVector, MarkerBodyPosition
 
 from exudyn_models.dynamics.knobs import SLEDGE_KNOBS
 
-from .component import DeclaredVariables, input_, knob_parameter, output
-from .ski import STRAIGHT, SnowSystemComponent, build_snow, check_knobs, snow_parameters
+from .component import DeclaredVariables, check_knobs, input_, knob_parameter, output
+from .ski import STRAIGHT, SnowSystemComponent, build_snow, snow_parameters
 
 
 #: the sledge FMU's own variables (after the shared ones of snow_parameters())

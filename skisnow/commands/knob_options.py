@@ -32,12 +32,14 @@ def add_knob_argument(parser: argparse.ArgumentParser, knob, flag: str | None = 
                         help=text.replace("%", "%%"), **extra)
 
 
-def check_knob_argument(knob, value, flag: str | None = None, hint: str = "", *, default=...) -> None:
+def check_knob_argument(knob, value, flag: str | None = None, hint: str = "", *, default=...,
+                        what: str | None = None) -> None:
     """A one-line ``ValueError`` naming ``flag`` when ``value`` is outside the knob's declared range;
-    ``hint`` (e.g. a unit mix-up) is added to it, ``default`` as in :func:`add_knob_argument`."""
+    ``hint`` (e.g. a unit mix-up) is added to it, ``default`` as in :func:`add_knob_argument`;
+    ``what`` names the value (default: the knob's label, else its name)."""
     if knob.check(value) is None:
         return
-    what = f"the {knob.label}" if knob.label else knob.name
+    what = what or (f"the {knob.label}" if knob.label else knob.name)
     value_default = knob.default if default is ... else default
     notes = [knob.reference] if knob.reference else []
     if value_default is not None:

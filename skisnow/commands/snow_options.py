@@ -8,6 +8,8 @@ from __future__ import annotations
 
 import argparse
 
+from .knob_options import check_knob_argument
+
 
 def _flag(name: str) -> str:
     return "--snow-" + name.replace("_", "-")
@@ -50,9 +52,6 @@ def snow_from_arguments(args):
             raise ValueError(f"{_flag(constant)}: the {cls.name} law has no constant {constant} "
                              f"(laws with it: {', '.join(laws_with(constant))}; choose one with --snow)")
         knob = mine[constant]
-        problem = knob.check(value)
-        if problem:
-            what = f"the {knob.label} {constant}" if knob.label else f"the {cls.name} law's {constant}"
-            raise ValueError(f"{_flag(constant)}: {what} must {knob.requirement()}, got {value:g} "
-                             f"({knob.reference + '; ' if knob.reference else ''}default {knob.default:g})")
+        check_knob_argument(knob, value, _flag(constant),
+                            what=f"the {knob.label} {constant}" if knob.label else f"the {cls.name} law's {constant}")
     return cls.from_constants(**given)
