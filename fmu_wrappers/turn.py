@@ -55,8 +55,10 @@ def turn_connections(ski_fmu: str | Path) -> tuple[list[Connection], str]:
 
 def ski_contract_start(ski_fmu, skier_parameters: dict) -> dict:
     """Start parameters of a ski FMU with the ski contract that match the skier's start: speed,
-    slope, track angle, and the edge angle and normal force of the skier's initial equilibrium
-    (only those the ski FMU declares)."""
+    slope, track angle, and the edge angle and normal force of the skier's initial equilibrium;
+    and ``exact_restore`` false: the master saves every step in case it must roll back, and keeping
+    the ski's Jacobian across those saves costs bitwise round trips, not accuracy (docs/dynamics.md).
+    Only those the ski FMU declares."""
     md = read_model_description(str(ski_fmu))
     declared = {v.name for v in md.modelVariables if v.causality == "parameter"}
     defaults = {v.name: v.start for v in SkierComponent.variables}
@@ -67,14 +69,9 @@ def ski_contract_start(ski_fmu, skier_parameters: dict) -> dict:
     edge = lean + p["angulation"]
     load = p["mass"] * math.hypot(a_l, a_n) if p["start_in_equilibrium"] else 0.0
     start = {"speed": p["speed"], "slope_angle": p["slope_angle"], "initial_track_angle": beta,
-             "initial_edge_angle": edge, "initial_normal_force": load * math.cos(p["angulation"])}
+             "initial_edge_angle": edge, "initial_normal_force": load * math.cos(p["angulation"]),
+             "exact_restore": False}
     return {k: v for k, v in start.items() if k in declared}
-
-
-def _declares(fmu, name: str) -> bool:
-    """True if ``fmu`` has a parameter ``name``."""
-    md = read_model_description(str(fmu))
-    return any(v.name == name and v.causality == "parameter" for v in md.modelVariables)
 
 
 def initial_binding_displacement(ski_fmu, ski_parameters: dict) -> float | None:
@@ -128,10 +125,6 @@ def run_turn(skier_fmu, ski_fmu, stop_time: float | None = None, step: float = 1
     ski_p = dict(ski_parameters or {})
     if interface == "ski contract":
         ski_p = {**ski_contract_start(ski_fmu, skier_p), **ski_p}
-        if _declares(ski_fmu, "exact_restore"):
-            # the master saves every step in case it must roll back; keeping the ski's Jacobian
-            # across those saves costs bitwise round trips, not accuracy (docs/dynamics.md)
-            ski_p.setdefault("exact_restore", False)
         start = initial_binding_displacement(ski_fmu, ski_p)
         if start is not None:           # the skier's equilibrium start needs the binding's start
             skier_p.setdefault("binding_displacement", start)
