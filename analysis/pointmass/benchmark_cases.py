@@ -92,16 +92,15 @@ def friction_points(full: bool = True) -> list[dict]:
 
 def run_plain_null_case(point: dict) -> dict:
     """A no-effect straight run or traverse from the plain ODE (:mod:`.independent`) under one kind of
-    noise (``noise_kind``, :data:`.independent.NOISE_KINDS`); scored as a false positive when an effect
+    noise (``noise_kind``, :data:`analysis.diagnosis.benchmark_noise.NOISE_KINDS`); scored as a false positive when an effect
     is named."""
-    from .independent import NOISE_KINDS, RUNS, write_plain_case
+    from ..diagnosis.benchmark_noise import check_noise_kind, true_sigma
+    from .independent import RUNS, write_plain_case
 
-    kind, noise_kind = point["kind"], point["noise_kind"]
-    if noise_kind not in NOISE_KINDS:
-        raise ValueError(f"unknown noise kind '{noise_kind}'; known: {NOISE_KINDS}")
+    kind, noise_kind = point["kind"], check_noise_kind(point["noise_kind"])
     run = RUNS[kind]
     seed = int(point.get("seed", 0))
-    sigma = run.sigma * (2.0 if noise_kind == "misdeclared" else 1.0)
+    sigma = true_sigma(noise_kind, run.sigma)
     n = len(run.photocells) if kind == "straight_run" else int(round(run.duration * run.rate)) + 1
     d, t_base = diagnose_written(lambda folder: write_plain_case(folder, run, noise_kind=noise_kind, seed=seed))
     return score_case(d, truth_effect=None, in_library=True, parameter=None, value=0.0, sigma=sigma, strength=0.0,
@@ -114,7 +113,7 @@ def run_plain_null_case(point: dict) -> dict:
 def plain_null_points(kinds=("straight_run", "traverse"), per_kind: int = 50, seed: int = 5000) -> list[dict]:
     """``per_kind`` no-effect cases of each kind under each kind of noise (the false-positive study),
     the kinds of noise taking turns (a study cut short has as many cases of each)."""
-    from .independent import NOISE_KINDS
+    from ..diagnosis.benchmark_noise import NOISE_KINDS
 
     return [{"kind": kind, "noise_kind": nk, "seed": seed + 1000 * k + i}
             for i in range(per_kind) for kind in kinds for k, nk in enumerate(NOISE_KINDS)]

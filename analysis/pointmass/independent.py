@@ -18,9 +18,8 @@ Friction F_f = (mu + mu1 v) N (Eq. 2.1, 2.3); drag F_d = 0.5 rho CdA (1 - f S((v
 (Eq. 2.4 with a drag crisis as in Eq. 2.9/2.10, S(z) = (1 + tanh(z / 2)) / 2, w = 1 m/s).  Both are
 written out below from the equations, not taken from :mod:`.forces`.
 
-Noise kinds (the "noise kind" column of docs/diagnosis.md): ``white``; ``ar`` (AR(1) along the
-series, rho 0.6); ``outliers`` (white plus 3 measurements 10 sigma off, away from the ends);
-``misdeclared`` (white noise of 2 sigma where case.toml declares sigma).
+Noise kinds: :mod:`analysis.diagnosis.benchmark_noise` (the "noise kind" column of docs/diagnosis.md;
+numpy only, no model code).
 """
 from __future__ import annotations
 
@@ -30,11 +29,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..diagnosis.benchmark_noise import NOISE_KINDS, series_noise  # noqa: F401  (re-exported)
+
 G = 9.806            # m/s^2 (the case default, docs/cases.md)
-NOISE_KINDS = ("white", "ar", "outliers", "misdeclared")
-AR_RHO = 0.6
-OUTLIERS = 3
-OUTLIER_SIGMAS = 10.0
 CRISIS_WIDTH = 1.0   # m/s
 
 
@@ -173,27 +170,6 @@ def traverse_closed_form(run: PlainRun, t) -> np.ndarray:
     return (np.log(np.cosh(c * t + phi0)) - math.log(math.cosh(phi0))) / -b
 
 
-def noise(kind: str, n: int, sigma: float, rng: np.random.Generator) -> tuple[np.ndarray, list[int]]:
-    """(noise, outlier indices) of one noise kind (:data:`NOISE_KINDS`) on a series of n values;
-    ``misdeclared`` draws 2 sigma (the case then declares sigma)."""
-    if kind not in NOISE_KINDS:
-        raise ValueError(f"unknown noise kind '{kind}'; known: {NOISE_KINDS}")
-    e = rng.standard_normal(n)
-    if kind == "ar":
-        x = np.empty(n)
-        x[0] = e[0]
-        for i in range(1, n):
-            x[i] = AR_RHO * x[i - 1] + math.sqrt(1.0 - AR_RHO ** 2) * e[i]
-        e = x
-    out = sigma * e * (2.0 if kind == "misdeclared" else 1.0)
-    chosen: list[int] = []
-    if kind == "outliers":
-        chosen = sorted(rng.choice(np.arange(2, n - 2), size=OUTLIERS, replace=False).tolist())
-        for i in chosen:
-            out[i] += OUTLIER_SIGMAS * sigma * rng.choice([-1.0, 1.0])
-    return out, chosen
-
-
 def write_plain_case(folder, run: PlainRun, truth: dict | None = None, *, noise_kind: str = "white",
                      seed: int = 0, overwrite: bool = False):
     """Write a straight_run or traverse case folder (docs/cases.md) of the truth plus noise; returns
@@ -206,7 +182,7 @@ def write_plain_case(folder, run: PlainRun, truth: dict | None = None, *, noise_
     known = {"mass": run.mass, "air_density": run.air_density}
     if run.kind == "straight_run":
         exact = straight_run_times(run, truth)
-        e, outliers = noise(noise_kind, exact.size, run.sigma, rng)
+        e, outliers = series_noise(noise_kind, exact.size, run.sigma, rng)
         data = exact + e
         if np.any(np.diff(data) <= 0):
             raise ValueError("noise made the photocell times non-increasing; use another random seed")
@@ -216,7 +192,7 @@ def write_plain_case(folder, run: PlainRun, truth: dict | None = None, *, noise_
         noise_key = {"sigma_t": run.sigma}
     elif run.kind == "traverse":
         t, exact = traverse_positions(run, truth)
-        e, outliers = noise(noise_kind, exact.size, run.sigma, rng)
+        e, outliers = series_noise(noise_kind, exact.size, run.sigma, rng)
         tables = {"positions": {"t": t.tolist(), "s": (exact + e).tolist()}}
         known.update(slope_deg=run.slope_deg, traverse_deg=run.traverse_deg)
         noise_key = {"sigma_s": run.sigma}

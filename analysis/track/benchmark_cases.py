@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import time
 
+from ..diagnosis.benchmark_noise import AR_RHO, NOISE_KINDS, OUTLIER_SIGMAS, OUTLIERS, check_noise_kind, true_sigma
 from ..diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, score_case
 from .synthetic import DESIGNS, LIBRARY, PARAMETER_OF, base_misfit, noise_free, value_for_strength, write_turn_case
 
@@ -86,22 +87,17 @@ def turn_points(full: bool = True) -> list[dict]:
     return pts
 
 
-NOISE_KINDS = ("white", "ar", "outliers", "misdeclared")
-
-
 def run_turn_null_case(point: dict) -> dict:
     """A no-effect case under one kind of noise (``noise_kind``): "white"; "ar" (AR(1) along each track,
     rho 0.6); "outliers" (white plus 3 points 10 sigma off the track); "misdeclared" (white noise of
     2 sigma where case.toml says sigma).  Scored as a false positive when an effect is named."""
-    kind = point["noise_kind"]
-    if kind not in NOISE_KINDS:
-        raise ValueError(f"unknown noise kind '{kind}'; known: {NOISE_KINDS}")
+    kind = check_noise_kind(point["noise_kind"])
     design = DESIGNS[point.get("design", "sweep")]
     seed = int(point.get("seed", 0))
-    sigma = 2 * SIGMA if kind == "misdeclared" else SIGMA
+    sigma = true_sigma(kind, SIGMA)
     d, t_base = diagnose_written(lambda folder: write_turn_case(
         folder, None, design=design, sigma=sigma, noise={"ar": "correlated", "outliers": "outliers"}.get(kind, "white"),
-        rho=0.6, n_outliers=3, outlier_sigmas=(10.0, 10.0), seed=seed, declared_sigma=SIGMA))
+        rho=AR_RHO, n_outliers=OUTLIERS, outlier_sigmas=(OUTLIER_SIGMAS,) * 2, seed=seed, declared_sigma=SIGMA))
     return score_case(d, truth_effect=None, in_library=True, parameter=None, value=0.0, sigma=sigma, strength=0.0,
                       n=design.points * len(design.edges_deg),
                       extra={"kind": "turn_track", "noise_kind": kind, "generator": "ours", "design": design.name,

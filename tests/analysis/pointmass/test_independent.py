@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from analysis.cases import load_case
-from analysis.pointmass.independent import (G, NOISE_KINDS, RUNS, PlainRun, noise, straight_run_times,
+from analysis.pointmass.independent import (G, NOISE_KINDS, RUNS, PlainRun, series_noise, straight_run_times,
                                             traverse_closed_form, traverse_positions, write_plain_case)
 
 
@@ -38,14 +38,14 @@ def test_profile_table_heights_follow_the_slope():
 
 def test_noise_kinds():
     rng = np.random.default_rng(0)
-    e, out = noise("outliers", 300, 0.02, rng)
+    e, out = series_noise("outliers", 300, 0.02, rng)
     assert len(out) == 3 and np.all(np.abs(e[out]) > 0.1)
-    e, _ = noise("ar", 20000, 1.0, rng)
+    e, _ = series_noise("ar", 20000, 1.0, rng)
     assert np.corrcoef(e[1:], e[:-1])[0, 1] == pytest.approx(0.6, abs=0.03)
-    e, _ = noise("misdeclared", 20000, 1.0, rng)
+    e, _ = series_noise("misdeclared", 20000, 1.0, rng)
     assert np.std(e) == pytest.approx(2.0, rel=0.03)
     with pytest.raises(ValueError, match="unknown noise kind"):
-        noise("pink", 10, 1.0, rng)
+        series_noise("pink", 10, 1.0, rng)
     assert NOISE_KINDS == ("white", "ar", "outliers", "misdeclared")
 
 
