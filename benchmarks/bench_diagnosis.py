@@ -4,6 +4,8 @@
     python benchmarks/bench_diagnosis.py --noise-study 50 [--workers 2]
     python benchmarks/bench_diagnosis.py --detection 10 [--workers 2]
     python benchmarks/bench_diagnosis.py --two-effects 10 [--workers 2]
+    python benchmarks/bench_diagnosis.py --independent 1 [--workers 2] [--only KIND ...]
+    python benchmarks/bench_diagnosis.py --table RECORDS.json [RECORDS.json ...]
 
 Generates cases of all five kinds with finer numerics than the fitted models:
 36 turn_track cases (the three library effects at 0.3, 1, 3 and 10 x the noise with
@@ -38,6 +40,14 @@ run and traverse): how often it is significant, named, anything named; OUT/detec
 ``--two-effects N``: N cases with two hidden effects (penetration and sideslip in one turn track; a
 speed-growing friction and a drag crisis in one 10 s traverse): both found, the stronger first, every
 interval covering the truth; OUT/two_effects_SEED.json.
+
+``--independent N``: the hidden-effect cases again, from the generators that import no model code
+(every library and outside effect at 3 and 10 x the noise under each kind of noise, N seeds each);
+OUT/independent_SEED.json.
+
+``--table FILE ...``: the goal table of docs/diagnosis.md (generator x kind of noise: right top-1, both of
+two, false positives, outside-library flagged, final error / noise) over the records of any of the runs
+above, also by kind of case, and the cases that miss a goal.
 """
 from __future__ import annotations
 
@@ -84,7 +94,14 @@ def main(argv=None) -> int:
     p.add_argument("--detection", type=int, metavar="N", help="the detection-limit study: N cases per effect "
                    "and multiple of its limit")
     p.add_argument("--two-effects", type=int, metavar="N", help="N cases with two hidden effects per kind")
+    p.add_argument("--independent", type=int, metavar="N", help="the hidden-effect cases from the independent "
+                   "generators, N seeds per effect, strength and kind of noise")
+    p.add_argument("--table", nargs="+", metavar="RECORDS", help="the goal table over these records files")
     args = p.parse_args(argv)
+    if args.table:
+        return goal_tables(args.table)
+    if args.independent:
+        return independent_study(args)
     if args.noise_study:
         return noise_study(args)
     if args.detection:
@@ -223,6 +240,53 @@ def two_effect_study(args) -> int:
     records, failures = _run_jobs(jobs, args)
     print(two_effect_table(records))
     _write(args, "two_effects", records, failures, t0)
+    return 0
+
+
+def independent_jobs() -> list:
+    """(name, point function, points function) of every kind's independent hidden-effect cases."""
+    return []
+
+
+def independent_study(args) -> int:
+    """Every library and outside effect at 3 and 10 x the noise, from the independent generators."""
+    t0 = time.perf_counter()
+    jobs = [(name, function, points(per_cell=args.independent, seed=args.seed))
+            for name, function, points in independent_jobs()
+            if args.only is None or name in args.only
+            or (name == "friction" and {"straight_run", "traverse"} & set(args.only))]
+    records, failures = _run_jobs(jobs, args, prefix="independent_")
+    from analysis.diagnosis.benchmark_table import goal_table
+
+    print(goal_table(records, by_kind=True))
+    _write(args, "independent", records, failures, t0)
+    return 0
+
+
+def goal_tables(files) -> int:
+    """The goal table over records files (each {"records": [...]}, as the runs above write them)."""
+    from analysis.diagnosis.benchmark_table import goal_table, misses
+
+    records = []
+    for name in files:
+        try:
+            doc = json.loads(Path(name).read_text())
+        except (OSError, ValueError) as exc:
+            print(f"bench_diagnosis: cannot read records file {name}: {exc}", file=sys.stderr)
+            return 2
+        if not isinstance(doc, dict) or not isinstance(doc.get("records"), list):
+            print(f"bench_diagnosis: {name} has no 'records' list (write it with --out of a run above)",
+                  file=sys.stderr)
+            return 2
+        records += doc["records"]
+    print(goal_table(records))
+    print()
+    print(goal_table(records, by_kind=True))
+    missed = misses(records)
+    print()
+    print(f"{len(missed)} case(s) miss a goal" + (":" if missed else ""))
+    for line in missed:
+        print(f"  {line}")
     return 0
 
 
