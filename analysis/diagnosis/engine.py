@@ -32,7 +32,7 @@ from .ranking import effect_starts, rank_effects
 from .registry import effects_for, experiment_factory, get_effect
 from .result import Diagnosis, Rung
 from .structure import feature_shares
-from .suspicion import loo_suspicions, range_suspicions
+from .suspicion import loo_suspicions, range_suspicions, split_suspicions
 from .whiteness import check_declared_noise, find_outliers, robust_sigma
 
 OUTLIER_THRESHOLD = 5.0   # noise standard deviations off a local fit through the neighbours
@@ -246,7 +246,7 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     final_effects = [e for e in rungs[-1].effects if not e.constrains]
     if final_effects and not any(e.constrains for e in rungs[-1].effects):
         suspicions = range_suspicions(experiment, final, final_effects) + loo_suspicions(
-            experiment, final, final_effects, alpha)
+            experiment, final, final_effects, alpha) + split_suspicions(experiment, final, final_effects, alpha)
     if suspicions:
         notes += [f"suspicious: {s.reason}" for s in suspicions]
         if not unexplained:

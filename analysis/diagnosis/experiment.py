@@ -161,6 +161,12 @@ class Experiment:
         (None: no range declared); see :mod:`analysis.diagnosis.suspicion`."""
         return effect.physical_range(name)
 
+    def split_halves(self) -> tuple[str, "Experiment", "Experiment"] | None:
+        """(what the halves are, the experiment of the first half, of the second): two parts of the data
+        in which every effect's parameters must be the same (the first and second half of a recording);
+        None: no such split (:mod:`analysis.diagnosis.suspicion`, the ``split`` check)."""
+        return None
+
     def plot_data(self, fig, fits: Sequence[Any]) -> bool:
         """Draw the measured data with the models of ``fits`` into ``fig``; False if not provided."""
         return False

@@ -16,7 +16,14 @@ the physics is not what the effects describe.  After the ladder the final model 
   noise model, C_g = sigma^2 (R_g + A_g (A'A - A_g'A_g)^-1 A_g') (R_g the series' AR(1)
   correlation), give T_g = e_g' C_g^-1 e_g, chi-square with n_g - (local parameters) degrees of
   freedom for a right model; the stack fails when the smallest p-value is below
-  alpha / (number of series) (Bonferroni).
+  alpha / (number of series) (Bonferroni);
+- ``split`` (every added effect, where the experiment declares two halves of its data in which the
+  effect's parameters must be the same, :meth:`~.experiment.Experiment.split_halves`: the first and
+  second half of a recording): the final model is fitted to each half alone, and the difference of the effect's parameters is judged against its covariance,
+  d' (C_1 + C_2)^-1 d, chi-square with as many degrees of freedom as the effect has parameters
+  identifiable in both halves; it fails when p < alpha / (number of effects).  A wrong control point
+  that drifts during the recording (a leaning post) is fitted by a constant offset over the whole
+  recording, but not by the same offset in both halves.
 
 A failing check does not remove anything from the ladder: the diagnosis reports the effects it
 found and sets ``unexplained`` with a reason naming the effect and the check.
@@ -38,7 +45,7 @@ class Suspicion:
     """One failed check of the final model: the effect it concerns, the check and why."""
 
     effect: str
-    check: str        # "physical_range" or "leave_one_out"
+    check: str        # "physical_range", "leave_one_out" or "split"
     reason: str
 
     def to_dict(self) -> dict:
@@ -148,3 +155,60 @@ def loo_suspicions(experiment, model, effects: Sequence, alpha: float) -> list[S
                       f"{len(ps) - 1}: its deleted residuals give chi^2 = {T:.1f} on {dof} degrees of freedom "
                       f"(p = {p:.2g} < alpha / {len(ps)} = {limit:.2g}); the effects together mimic something "
                       "that differs from series to series")]
+
+
+def split_suspicions(experiment, model, effects: Sequence, alpha: float) -> list[Suspicion]:
+    """The ``split`` check of every effect in ``effects`` (the final model's)."""
+    halves = experiment.split_halves()
+    if halves is None or not effects:
+        return []
+    from .model_fit import evaluate_model
+
+    what, *parts = halves
+    fits = []
+    for part in parts:
+        try:
+            fits.append(evaluate_model(part, effects, starts=[model.values]))
+        except Exception:        # a half that cannot be fitted alone gives no evidence either way
+            return []
+    if any(f.choices != model.choices for f in fits):
+        return []                # the halves chose other points: their parameters are not comparable
+    out = []
+    limit = alpha / len(effects)
+    for effect in effects:
+        names = [n for n in model.global_estimates() if effect.owns(n)
+                 and all(n in f.estimates and f.estimates[n].identifiable for f in fits)]
+        if not names:
+            continue
+        d = np.array([fits[0].estimates[n].value - fits[1].estimates[n].value for n in names])
+        C = sum(_covariance(f, names) for f in fits)
+        w, V = np.linalg.eigh(0.5 * (C + C.T))
+        keep = w > 1e-12 * max(float(w.max()), 1e-300)
+        if not keep.any():
+            continue
+        z = V[:, keep].T @ d
+        T = float(np.sum(z * z / w[keep]))
+        dof = int(keep.sum())
+        p = chi2_sf(T, dof)
+        if p >= limit:
+            continue
+        a = ", ".join(f"{n} = {fits[0].estimates[n].value:.4g} / {fits[1].estimates[n].value:.4g}" for n in names)
+        out.append(Suspicion(effect.id, "split",
+                             f"{effect.id} is not the same in {what}: {a} (chi^2 = {T:.1f} on {dof} degrees of "
+                             f"freedom, p = {p:.2g} < {limit:.2g}); it stands in for something that changes "
+                             "during the measurement"))
+    return out
+
+
+def _covariance(model, names) -> np.ndarray:
+    """The noise-aware standard errors of ``names`` with the fit's correlations between them."""
+    se = np.array([model.estimates[n].stderr for n in names])
+    order = list(model.fit.names)
+    C = np.asarray(model.fit.covariance, dtype=float)
+    if all(n in order for n in names) and C.shape == (len(order), len(order)):
+        ix = [order.index(n) for n in names]
+        sub = C[np.ix_(ix, ix)]
+        d = np.sqrt(np.abs(np.diag(sub)))
+        if np.all(d > 0) and np.all(np.isfinite(sub)):
+            return sub / np.outer(d, d) * np.outer(se, se)
+    return np.diag(se ** 2)

@@ -276,6 +276,24 @@ class DLTExperiment(Experiment):
     def base_parameters(self):
         return []
 
+    def split_halves(self):
+        """The first and the second half of the recording (by frame), each its own experiment: a lens, a
+        control point's error and the cameras' time offset are the same in both."""
+        frames = np.asarray(self.obs.frame)
+        cut = float(np.median(np.unique(frames)))
+        first = frames < cut
+        if first.all() or not first.any():
+            return None
+        try:
+            parts = [DLTExperiment(self.obs.select(keep), sigma_px=self.sigma, frame_rate=self.frame_rate,
+                                   distortion_terms=self.distortion_terms, title=f"{self.title} ({name} half)",
+                                   source=self.source)
+                     for keep, name in ((first, "first"), (~first, "second"))]
+        except ValueError:       # a half without a calibratable frame
+            return None
+        return (f"the first and the second half of the recording (frames below {cut:g} and from {cut:g} on)",
+                *parts)
+
     def residuals(self, values, effects) -> np.ndarray:
         """Measured minus model image coordinates of the most recent fit of ``effects`` (the DLT
         parameters are solved inside :meth:`fit`; ``values`` does not determine them)."""

@@ -129,3 +129,23 @@ def test_leave_one_out_statistic_is_chi_square_for_a_right_model():
         T += [t for _, t, _ in loo_statistics(evaluate_model(exp, [], correlated=False), exp.groups)]
     assert len(T) == 200
     assert abs(np.mean(T) - 25.0) < 3 * 0.5
+
+
+def test_a_control_point_that_drifts_during_the_recording_is_flagged_by_the_split():
+    """A surveyed post that leans over during the recording (its survey right in the first frame only,
+    0.5 m off at the end) is taken for a constant control_point_error (in the benchmark's "wide" design
+    the constant offset even fits the whole recording to within the noise), but fitted to each half of
+    the recording alone its offset differs far beyond its interval.  The same point off by a constant
+    offset passes the same check."""
+    from analysis.dlt.hidden_effects import DESIGNS, noisy_experiment
+
+    design = DESIGNS["standard"]
+    drift, _ = noisy_experiment(design, "leaning_post", 0.5, seed=833)
+    d = diagnose(drift)
+    assert d.final.effects[:1] == ("control_point_error",)
+    assert d.unexplained and d.verdict == "unexplained"
+    split = [s for s in d.suspicions if s.check == "split"]
+    assert split and split[0].effect == "control_point_error" and "first and the second half" in split[0].reason
+    fixed, _ = noisy_experiment(design, "control_point_error", 0.25, seed=833)
+    d = diagnose(fixed)
+    assert d.verdict == "control_point_error" and not d.suspicions
