@@ -6,13 +6,25 @@ import time
 
 from ..diagnosis.benchmark_noise import AR_RHO, NOISE_KINDS, OUTLIER_SIGMAS, OUTLIERS, check_noise_kind, true_sigma
 from ..diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, score_case
-from .synthetic import DESIGNS, LIBRARY, PARAMETER_OF, base_misfit, noise_free, value_for_strength, write_turn_case
+from .synthetic import (DESIGNS, LIBRARY, OUTSIDE, PARAMETER_OF, base_misfit, noise_free, value_for_strength,
+                        write_turn_case)
 
-SIGMA = 0.02   # m, the survey noise of every benchmark case
+SIGMA = 0.02   # m, the survey noise of every benchmark case (as case.toml declares it)
+NOISE_OPTION = {"white": "white", "ar": "correlated", "outliers": "outliers", "misdeclared": "white"}
+
+
+def write_noisy_case(folder, effect, value, *, design, kind: str, seed: int, combined: dict | None = None):
+    """Write a case of analysis.track.synthetic under one of the benchmark's noise kinds
+    (:mod:`analysis.diagnosis.benchmark_noise`), case.toml declaring :data:`SIGMA` whatever was drawn."""
+    kind = check_noise_kind(kind)
+    return write_turn_case(folder, effect, value, design=design, sigma=true_sigma(kind, SIGMA),
+                           noise=NOISE_OPTION[kind], rho=AR_RHO, n_outliers=OUTLIERS,
+                           outlier_sigmas=(OUTLIER_SIGMAS,) * 2, seed=seed, declared_sigma=SIGMA, combined=combined)
 
 
 def distinguishable(effect: str, value: float, design, seed: int, sigma: float) -> bool:
-    """Does every other library effect leave a detectable misfit on the noise-free data?"""
+    """Does every other library effect leave a detectable misfit on the noise-free data?  (For an effect
+    outside the library: every library effect; otherwise it is mimicked by design.)"""
     from .effects import EFFECTS
 
     exp = noise_free(effect, value, design, seed)
@@ -95,20 +107,72 @@ def run_turn_null_case(point: dict) -> dict:
     design = DESIGNS[point.get("design", "sweep")]
     seed = int(point.get("seed", 0))
     sigma = true_sigma(kind, SIGMA)
-    d, t_base = diagnose_written(lambda folder: write_turn_case(
-        folder, None, design=design, sigma=sigma, noise={"ar": "correlated", "outliers": "outliers"}.get(kind, "white"),
-        rho=AR_RHO, n_outliers=OUTLIERS, outlier_sigmas=(OUTLIER_SIGMAS,) * 2, seed=seed, declared_sigma=SIGMA))
+    d, t_base = diagnose_written(lambda folder: write_noisy_case(folder, None, 0.0, design=design, kind=kind,
+                                                                 seed=seed))
     return score_case(d, truth_effect=None, in_library=True, parameter=None, value=0.0, sigma=sigma, strength=0.0,
                       n=design.points * len(design.edges_deg),
-                      extra={"kind": "turn_track", "noise_kind": kind, "generator": "ours", "design": design.name,
-                             "seed": seed, "setup_seconds": 0.0, "base_fit_seconds": t_base,
-                             "estimated_sigma": d.noise_rms, "true_sigma": sigma})
+                      extra={"kind": "turn_track", "noise_kind": kind, "generator": "independent", "role": "none",
+                             "design": design.name, "seed": seed, "setup_seconds": 0.0, "base_fit_seconds": t_base,
+                             "estimated_sigma": d.noise_rms, "true_sigma": sigma, "suspicious": bool(d.suspicions)})
 
 
 def turn_null_points(per_kind: int = 50, seed: int = 5000) -> list[dict]:
     """``per_kind`` no-effect cases under each kind of noise (the false-positive study)."""
     return [{"noise_kind": kind, "design": "sweep", "seed": seed + 1000 * k + i}
             for k, kind in enumerate(NOISE_KINDS) for i in range(per_kind)]
+
+
+# the no-effect cases of analysis.track.synthetic are already independent of the model (closed-form circles)
+independent_null_points = turn_null_points
+run_independent_null_case = run_turn_null_case
+
+
+# -- the independent side of the benchmark (docs/diagnosis.md, generator "independent") ----------------
+INDEPENDENT_STRENGTHS = (3.0, 10.0)
+
+
+def independent_points(per_cell: int = 1, seed: int = 9000) -> list[dict]:
+    """Every library effect and every effect outside the library at 3 and 10 x the noise, under each kind
+    of noise, ``per_cell`` seeds each, on the "sweep" design (a radius scale below 1 on odd seeds)."""
+    pts = []
+    for effect in LIBRARY + OUTSIDE:
+        for strength in INDEPENDENT_STRENGTHS:
+            for kind in NOISE_KINDS:
+                for _ in range(per_cell):
+                    seed += 1
+                    pts.append({"effect": effect, "strength": strength, "noise_kind": kind, "design": "sweep",
+                                "seed": seed, "sign": -1 if seed % 2 else 1})
+    return pts
+
+
+def run_independent_case(point: dict) -> dict:
+    """One case of analysis.track.synthetic (closed-form circles and solve_ivp tracks, no model code) with
+    ``effect`` at ``strength`` x the true noise sigma under ``noise_kind``, diagnosed from its folder."""
+    effect = point["effect"]
+    kind = check_noise_kind(point.get("noise_kind", "white"))
+    design = DESIGNS[point.get("design", "sweep")]
+    seed = int(point.get("seed", 0))
+    sigma = true_sigma(kind, SIGMA)
+    t0 = time.perf_counter()
+    value = hidden_value(point, lambda e, s: value_for_strength(e, s, design=design, sigma=sigma, seed=seed))
+    if effect == "effective_radius" and "value" not in point and point.get("sign", 1) < 0:
+        value = 2.0 - value
+    rms, n = base_misfit(effect, value, design, seed)
+    sep = distinguishable(effect, value, design, seed, sigma)
+    setup = time.perf_counter() - t0
+    d, t_base = diagnose_written(lambda folder: write_noisy_case(folder, effect, value, design=design, kind=kind,
+                                                                 seed=seed))
+    library = effect in LIBRARY
+    own = [x for x in d.detection_limits if x.effect == effect and x.parameters] if library else []
+    return score_case(d, truth_effect=effect, in_library=library, parameter=PARAMETER_OF.get(effect), value=value,
+                      sigma=sigma, strength=rms / sigma, n=n, distinguishable=sep,
+                      extra={"kind": "turn_track", "generator": "independent", "noise_kind": kind,
+                             "design": design.name, "seed": seed, "setup_seconds": setup, "base_fit_seconds": t_base,
+                             "estimated_sigma": d.noise_rms, "true_sigma": sigma,
+                             "role": "library" if library else "outside",
+                             "reported_limit": own[0].parameters[0].limit if own else None,
+                             "requested_strength": point.get("strength"), "suspicious": bool(d.suspicions),
+                             "structure": [s.to_dict() for s in d.structure[:3]]})
 
 
 # -- detection limits and two effects at once ------------------------------------------
@@ -141,16 +205,21 @@ TWO_EFFECTS = {"penetration": 2e-3, "sideslip": 1.5e-3}
 
 
 def run_turn_two_case(point: dict) -> dict:
-    """Penetration and sideslip in one case (:func:`analysis.track.synthetic.combined_radius`)."""
+    """Penetration and sideslip in one case (:func:`analysis.track.synthetic.combined_radius`) under the
+    noise kind ``noise_kind`` (default white)."""
     from ..diagnosis.benchmark import two_effect_record
 
     design = DESIGNS[point.get("design", "sweep")]
     truth = dict(point.get("truth", TWO_EFFECTS))
     seed = int(point["seed"])
+    kind = check_noise_kind(point.get("noise_kind", "white"))
+    sigma = true_sigma(kind, SIGMA)
     alone = {e: base_misfit(e, v, design, seed)[0] for e, v in truth.items()}
-    d, _ = diagnose_written(lambda folder: write_turn_case(folder, None, design=design, sigma=SIGMA, seed=seed,
-                                                           combined=truth))
+    d, _ = diagnose_written(lambda folder: write_noisy_case(folder, None, 0.0, design=design, kind=kind, seed=seed,
+                                                            combined=truth))
     return two_effect_record(d, truth={PARAMETER_OF[e]: v for e, v in truth.items()}, effects=list(truth),
                              stronger=max(alone, key=alone.get),
-                             extra={"kind": "turn_track", "design": design.name, "seed": seed,
-                                    "alone_rms_sigma": {e: m / SIGMA for e, m in alone.items()}})
+                             extra={"kind": "turn_track", "generator": "independent", "noise_kind": kind,
+                                    "design": design.name, "seed": seed, "true_sigma": sigma,
+                                    "estimated_sigma": d.noise_rms, "suspicious": bool(d.suspicions),
+                                    "alone_rms_sigma": {e: m / sigma for e, m in alone.items()}})

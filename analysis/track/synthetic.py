@@ -10,8 +10,12 @@ Hidden effects: the library's ``penetration`` (e, Eq. 5.4), ``effective_radius``
 (f R) and ``sideslip`` (r (1 + g s)); outside the library ``shrinking`` (the
 radius falls along the track, r / (1 + g s), as when the skier edges more:
 Mössner Sec. 4.4.2), ``wobble`` (the track follows terrain waves: a sine of
-amplitude A and wavelength 6 m along the normal) and ``radius_scatter`` (every
-run's radius off by its own random factor, spread A).  Noise: ``white``,
+amplitude A and wavelength 6 m along the normal), ``radius_scatter`` (every
+run's radius off by its own random factor, spread A) and ``rotated_survey`` (a mis-surveyed frame:
+the slope-plane points p seen as k Rz(beta) Rz(alpha) diag(1, cos t) Rz(-alpha) p, a survey plane
+tilted by t about a horizontal axis at azimuth alpha, turned by beta about the vertical, its scale
+k set with a tape laid at 45 deg to the tilt axis, k = 1 / sqrt((1 + cos^2 t) / 2); alpha and beta
+drawn per case; the circles become ellipses about the survey's origin).  Noise: ``white``,
 ``correlated`` (AR(1) along the points, rho) or ``outliers`` (white plus a few
 points off by 8-15 sigma).
 """
@@ -26,9 +30,10 @@ from scipy.integrate import solve_ivp
 from ..cases import write_case
 
 LIBRARY = ("penetration", "effective_radius", "sideslip")
-OUTSIDE = ("shrinking", "wobble", "radius_scatter")
+OUTSIDE = ("shrinking", "wobble", "radius_scatter", "rotated_survey")
 NOISE_TYPES = ("white", "correlated", "outliers")
 WOBBLE_WAVELENGTH = 6.0   # m
+SURVEY_TURN = math.radians(5.0)   # rad, the largest turn beta of a rotated survey about the vertical
 
 
 @dataclass(frozen=True)
@@ -68,7 +73,8 @@ class TurnTruth:
 
 PARAMETER_OF = {"penetration": "e", "effective_radius": "radius_scale", "sideslip": "radius_growth"}
 NULL_OF = {"penetration": 0.0, "effective_radius": 1.0, "sideslip": 0.0, "shrinking": 0.0, "wobble": 0.0,
-           "radius_scatter": 0.0}
+           "radius_scatter": 0.0, "rotated_survey": 0.0}
+MISFIT_POWER = {"rotated_survey": 2}   # the base misfit grows like value^p (1 - cos t ~ t^2 / 2); else p = 1
 
 
 def true_radius(effect: str | None, value: float, design: TurnDesign, edge: float, run_factor: float = 1.0):
@@ -126,6 +132,17 @@ def true_track(radius, s: np.ndarray, direction: float, heading: float, start=(0
     return sol.y[0], sol.y[1], sol.y[2]
 
 
+def survey_map(tilt: float, azimuth: float, turn: float) -> np.ndarray:
+    """The 2 x 2 map of slope-plane points to a mis-surveyed frame (module docstring, ``rotated_survey``):
+    tilt [rad] about the horizontal axis at ``azimuth`` [rad], turned by ``turn`` [rad] about the vertical,
+    scale k = 1 / sqrt((1 + cos^2 tilt) / 2)."""
+    def rot(a):
+        return np.array([[math.cos(a), -math.sin(a)], [math.sin(a), math.cos(a)]])
+
+    k = 1.0 / math.sqrt(0.5 * (1.0 + math.cos(tilt) ** 2))
+    return k * rot(turn) @ rot(azimuth) @ np.diag([1.0, math.cos(tilt)]) @ rot(-azimuth)
+
+
 def _ar1(n: int, rho: float, rng) -> np.ndarray:
     e = rng.standard_normal(n)
     x = np.empty(n)
@@ -150,6 +167,10 @@ def turn_tracks(effect: str | None = None, value: float = 0.0, *, design: TurnDe
         raise ValueError(f"unknown noise type '{noise}'; known: {NOISE_TYPES}")
     rng = np.random.default_rng(seed)
     runs, tracks, outliers, headings = [], {}, [], {}
+    frame = None
+    if effect == "rotated_survey":
+        azimuth, turn = float(rng.uniform(0.0, math.pi)), float(rng.uniform(-SURVEY_TURN, SURVEY_TURN))
+        frame = survey_map(value, azimuth, turn)
     for i, edge_deg in enumerate(design.edges_deg):
         run = i + 1
         edge = math.radians(edge_deg)
@@ -168,6 +189,11 @@ def turn_tracks(effect: str | None = None, value: float = 0.0, *, design: TurnDe
             phase = rng.uniform(0, 2 * math.pi)
             w = value * np.sin(2 * math.pi * s / WOBBLE_WAVELENGTH + phase)
             x, y = x - w * np.sin(th), y + w * np.cos(th)
+        if frame is not None:
+            x, y = frame @ np.vstack([x, y])
+            tangent = frame @ np.vstack([np.cos(th), np.sin(th)])
+            th = np.arctan2(tangent[1], tangent[0])
+            headings[run] = th
         if noise == "correlated":
             nx, ny = _ar1(s.size, rho, rng), _ar1(s.size, rho, rng)
         else:
@@ -247,16 +273,17 @@ def base_misfit(effect: str | None, value: float, design: TurnDesign, seed: int 
 
 def value_for_strength(effect: str, strength: float, *, design: TurnDesign, sigma: float, seed: int = 0) -> float:
     """The effect's parameter whose noise-free base misfit is ``strength`` x sigma (secant in the
-    distance from the null value; the misfit grows about linearly with it)."""
+    distance from the null value; the misfit grows about like its power :data:`MISFIT_POWER`)."""
     null = NULL_OF[effect]
     probe = {"penetration": 0.005, "effective_radius": 0.05, "sideslip": 0.005, "shrinking": 0.005,
-             "wobble": sigma, "radius_scatter": 0.02}[effect]
+             "wobble": sigma, "radius_scatter": 0.02, "rotated_survey": 0.1}[effect]
+    power = MISFIT_POWER.get(effect, 1)
     target = strength * sigma
     m1, _ = base_misfit(effect, null + probe, design, seed)
-    delta = probe * target / max(m1, 1e-12)
+    delta = probe * (target / max(m1, 1e-12)) ** (1.0 / power)
     for _ in range(3):
         m, _ = base_misfit(effect, null + delta, design, seed)
         if m <= 0 or abs(m - target) < 0.02 * target:
             break
-        delta *= target / m
+        delta *= (target / m) ** (1.0 / power)
     return null + delta
