@@ -189,21 +189,28 @@ class TurnTrackExperiment(Experiment):
         return out
 
     def features(self, values, effects) -> dict[str, np.ndarray]:
-        arc, pos = [], []
-        for r, (_, dist) in self._distances(values, effects).items():
+        """Per track point: arc length, relative position, edge angle, Howe's radius, run, speed, and the
+        survey frame's two strains (:func:`survey_strains`)."""
+        arc, pos, stretch, shear = [], [], [], []
+        for r, (curve, dist) in self._distances(values, effects).items():
             arc.append(dist.s)
             pos.append(dist.s / max(self.info[r].length, 1e-9))
+            a, b = survey_strains(self.points[r], curve, dist)
+            stretch.append(a)
+            shear.append(b)
         g = self._groups
         out = {"arc_length": np.concatenate(arc), "position": np.concatenate(pos),
                "edge_angle": np.array([math.degrees(self.info[r].edge_angle) for r in g]),
                "howe_radius": np.array([self.info[r].howe_radius for r in g]),
-               "run": g.astype(float)}
+               "run": g.astype(float), "survey_stretch": np.concatenate(stretch),
+               "survey_shear": np.concatenate(shear)}
         if self.has_speed:
             out["speed"] = np.array([self.info[r].speed for r in g])
         return out
 
     FEATURE_UNITS = {"arc_length": "m", "position": "-", "edge_angle": "deg", "howe_radius": "m",
-                     "run": "", "speed": "m/s"}
+                     "run": "", "speed": "m/s", "survey_stretch": "m per unit strain",
+                     "survey_shear": "m per unit strain"}
 
     def simulate(self, values, effects, noise) -> "TurnTrackExperiment":
         """The model tracks at ``values`` with ``noise`` [m] added along the outward normal."""
@@ -276,6 +283,22 @@ class TurnTrackExperiment(Experiment):
         ax2.set_ylabel("turn radius [m]")
         ax2.set_title("radius along the track (dots: window circles)", fontsize=9)
         return True
+
+
+def survey_strains(points: np.ndarray, curve, dist) -> tuple[np.ndarray, np.ndarray]:
+    """(stretch, shear) [m per unit strain] at one run's points: the normal displacement n . D (p - p_mean)
+    that a survey frame stretched along x and shortened along y (D = diag(1, -1)), or sheared
+    (D = [[0, 1], [1, 0]]), by a unit strain would give the points p, less what the run's own offset
+    and heading take up (least squares on their columns, :func:`pose_derivatives`).  A frame scaled
+    or tilted against the slope plane (a mis-surveyed or mis-levelled survey) turns Howe's circles
+    (Eq. 4.10) into ellipses: its error follows these two; a turn about the vertical and a uniform
+    scale are taken up by the runs' headings and the radius effects."""
+    n = dist.normal
+    rel = points - points.mean(axis=0)
+    strains = np.column_stack([n[:, 0] * rel[:, 0] - n[:, 1] * rel[:, 1], n[:, 0] * rel[:, 1] + n[:, 1] * rel[:, 0]])
+    pose = np.column_stack(pose_derivatives(curve, dist))
+    left = strains - pose @ np.linalg.lstsq(pose, strains, rcond=None)[0]
+    return left[:, 0], left[:, 1]
 
 
 def _windowed_radius(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
