@@ -3,7 +3,7 @@
     python benchmarks/bench_diagnosis.py [--workers 2] [--only KIND ...] [--out DIR]
     python benchmarks/bench_diagnosis.py --noise-study 50 [--workers 2]
     python benchmarks/bench_diagnosis.py --detection 10 [--workers 2]
-    python benchmarks/bench_diagnosis.py --two-effects 10 [--workers 2]
+    python benchmarks/bench_diagnosis.py --two-effects 10 [--noise-kinds white ar outliers misdeclared] [--workers 2]
 
 Generates cases of all five kinds with finer numerics than the fitted models:
 36 turn_track cases (the three library effects at 0.3, 1, 3 and 10 x the noise with
@@ -37,7 +37,8 @@ run and traverse): how often it is significant, named, anything named; OUT/detec
 
 ``--two-effects N``: N cases with two hidden effects (penetration and sideslip in one turn track; a
 speed-growing friction and a drag crisis in one 10 s traverse): both found, the stronger first, every
-interval covering the truth; OUT/two_effects_SEED.json.
+interval covering the truth; ``--noise-kinds`` (default white): N cases under each of these kinds of
+noise; OUT/two_effects_SEED.json.
 """
 from __future__ import annotations
 
@@ -53,6 +54,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from analysis.diagnosis.benchmark import format_summary, run_benchmark, summarize  # noqa: E402
+from analysis.diagnosis.benchmark_noise import NOISE_KINDS  # noqa: E402
 
 
 KINDS = ("turn_track", "ski_load", "straight_run", "traverse", "dlt")
@@ -83,7 +85,10 @@ def main(argv=None) -> int:
                    "study resumes there)")
     p.add_argument("--detection", type=int, metavar="N", help="the detection-limit study: N cases per effect "
                    "and multiple of its limit")
-    p.add_argument("--two-effects", type=int, metavar="N", help="N cases with two hidden effects per kind")
+    p.add_argument("--two-effects", type=int, metavar="N", help="N cases with two hidden effects per kind "
+                   "and kind of noise")
+    p.add_argument("--noise-kinds", nargs="+", choices=NOISE_KINDS, default=["white"],
+                   help="kinds of noise of the two-effect cases (default: white)")
     args = p.parse_args(argv)
     if args.noise_study:
         return noise_study(args)
@@ -214,16 +219,26 @@ def two_effect_study(args) -> int:
     from analysis.track.benchmark_cases import run_turn_two_case
 
     t0 = time.perf_counter()
-    seeds = [args.seed + i for i in range(args.two_effects)]
+    points = [{"seed": args.seed + i, "noise_kind": kind} for kind in args.noise_kinds for i in range(args.two_effects)]
     jobs = []
     if args.only is None or "turn_track" in args.only:
-        jobs.append(("turn_track two effects", run_turn_two_case, [{"seed": s} for s in seeds]))
+        jobs.append(("turn_track two effects", run_turn_two_case, points))
     if args.only is None or "traverse" in args.only:
-        jobs.append(("traverse two effects", run_plain_two_case, [{"seed": s} for s in seeds]))
+        jobs.append(("traverse two effects", run_plain_two_case, points))
     records, failures = _run_jobs(jobs, args)
     print(two_effect_table(records))
     _write(args, "two_effects", records, failures, t0)
     return 0
+
+
+# -- the independent side of the benchmark (generator "independent" of docs/diagnosis.md) -----------------
+def independent_jobs(per_cell: int = 1, seed: int = 9000) -> list:
+    """(name, point function, points) of the cases made by generators that import no model code of the kind
+    they test: every library and outside effect at 3 and 10 x the noise under each kind of noise."""
+    from analysis.track.benchmark_cases import independent_points as turn_points_independent
+    from analysis.track.benchmark_cases import run_independent_case as run_turn_independent
+
+    return [("turn_track", run_turn_independent, turn_points_independent(per_cell=per_cell, seed=seed))]
 
 
 def series_table(records) -> None:
