@@ -3,7 +3,7 @@
     python benchmarks/bench_diagnosis.py [--workers 2] [--only KIND ...] [--out DIR]
     python benchmarks/bench_diagnosis.py --noise-study 50 [--workers 2]
     python benchmarks/bench_diagnosis.py --detection 10 [--workers 2]
-    python benchmarks/bench_diagnosis.py --two-effects 10 [--workers 2]
+    python benchmarks/bench_diagnosis.py --two-effects 10 [--noise-kinds white ar outliers misdeclared] [--workers 2]
     python benchmarks/bench_diagnosis.py --independent 1 [--workers 2] [--only KIND ...]
     python benchmarks/bench_diagnosis.py --table RECORDS.json [RECORDS.json ...]
 
@@ -39,7 +39,8 @@ run and traverse): how often it is significant, named, anything named; OUT/detec
 
 ``--two-effects N``: N cases with two hidden effects (penetration and sideslip in one turn track; a
 speed-growing friction and a drag crisis in one 10 s traverse): both found, the stronger first, every
-interval covering the truth; OUT/two_effects_SEED.json.
+interval covering the truth; ``--noise-kinds`` (default white): N cases under each of these kinds of
+noise; OUT/two_effects_SEED.json.
 
 ``--independent N``: the hidden-effect cases again, from the generators that import no model code
 (every library and outside effect at 3 and 10 x the noise under each kind of noise, N seeds each);
@@ -63,6 +64,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from analysis.diagnosis.benchmark import format_summary, run_benchmark, summarize  # noqa: E402
+from analysis.diagnosis.benchmark_noise import NOISE_KINDS  # noqa: E402
 
 
 KINDS = ("turn_track", "ski_load", "straight_run", "traverse", "dlt")
@@ -93,7 +95,10 @@ def main(argv=None) -> int:
                    "study resumes there)")
     p.add_argument("--detection", type=int, metavar="N", help="the detection-limit study: N cases per effect "
                    "and multiple of its limit")
-    p.add_argument("--two-effects", type=int, metavar="N", help="N cases with two hidden effects per kind")
+    p.add_argument("--two-effects", type=int, metavar="N", help="N cases with two hidden effects per kind "
+                   "and kind of noise")
+    p.add_argument("--noise-kinds", nargs="+", choices=NOISE_KINDS, default=["white"],
+                   help="kinds of noise of the two-effect cases (default: white)")
     p.add_argument("--independent", type=int, metavar="N", help="the hidden-effect cases from the independent "
                    "generators, N seeds per effect, strength and kind of noise")
     p.add_argument("--table", nargs="+", metavar="RECORDS", help="the goal table over these records files")
@@ -231,28 +236,32 @@ def two_effect_study(args) -> int:
     from analysis.track.benchmark_cases import run_turn_two_case
 
     t0 = time.perf_counter()
-    seeds = [args.seed + i for i in range(args.two_effects)]
+    points = [{"seed": args.seed + i, "noise_kind": kind} for kind in args.noise_kinds for i in range(args.two_effects)]
     jobs = []
     if args.only is None or "turn_track" in args.only:
-        jobs.append(("turn_track two effects", run_turn_two_case, [{"seed": s} for s in seeds]))
+        jobs.append(("turn_track two effects", run_turn_two_case, points))
     if args.only is None or "traverse" in args.only:
-        jobs.append(("traverse two effects", run_plain_two_case, [{"seed": s} for s in seeds]))
+        jobs.append(("traverse two effects", run_plain_two_case, points))
     records, failures = _run_jobs(jobs, args)
     print(two_effect_table(records))
     _write(args, "two_effects", records, failures, t0)
     return 0
 
 
-def independent_jobs() -> list:
-    """(name, point function, points function) of every kind's independent hidden-effect cases."""
-    return []
+# -- the independent side of the benchmark (generator "independent" of docs/diagnosis.md) -----------------
+def independent_jobs(per_cell: int = 1, seed: int = 9000) -> list:
+    """(name, point function, points) of the cases made by generators that import no model code of the kind
+    they test: every library and outside effect at 3 and 10 x the noise under each kind of noise."""
+    from analysis.track.benchmark_cases import independent_points as turn_points_independent
+    from analysis.track.benchmark_cases import run_independent_case as run_turn_independent
+
+    return [("turn_track", run_turn_independent, turn_points_independent(per_cell=per_cell, seed=seed))]
 
 
 def independent_study(args) -> int:
     """Every library and outside effect at 3 and 10 x the noise, from the independent generators."""
     t0 = time.perf_counter()
-    jobs = [(name, function, points(per_cell=args.independent, seed=args.seed))
-            for name, function, points in independent_jobs()
+    jobs = [(name, function, points) for name, function, points in independent_jobs(args.independent, args.seed)
             if args.only is None or name in args.only
             or (name == "friction" and {"straight_run", "traverse"} & set(args.only))]
     records, failures = _run_jobs(jobs, args, prefix="independent_")
