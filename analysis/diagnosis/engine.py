@@ -33,7 +33,7 @@ from .registry import effects_for, experiment_factory, get_effect
 from .result import Diagnosis, Rung
 from .structure import feature_shares
 from .suspicion import loo_suspicions, range_suspicions, split_suspicions
-from .whiteness import check_declared_noise, find_outliers, robust_sigma
+from .whiteness import above_white_part, check_declared_noise, find_outliers, robust_sigma
 
 OUTLIER_THRESHOLD = 5.0   # noise standard deviations off a local fit through the neighbours
 OUTLIER_PASSES = 3        # the ladder is run again (at most this often in all) when new outliers show
@@ -233,6 +233,13 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
             notes.append(f"the restriction {last.added} leaves a small systematic misfit (rms {final.rms:.4g} "
                          f"{experiment.unit}; tests failed: {', '.join(final.whiteness.failed())}); "
                          f"'unexplained' is judged on {rungs[-2].model.label}")
+    if consistent and noise_check is not None and noise_check.misdeclared:
+        eps = float(experiment.numerical_error(final.values, list(rungs[-1].effects)))
+        excess = above_white_part(final.residuals, final.mask, noise_check, alpha, model_error=eps)
+        if excess:
+            consistent = False
+            notes.append(excess)
+            say(excess)
     added_confounded = bool(steps and steps[0].add and steps[0].alternatives)
     name, missing, unexplained = verdict(auto_added, consistent, stopped_confounded, added_confounded)
     if noise_check is not None and noise_check.misdeclared:

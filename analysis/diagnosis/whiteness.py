@@ -39,6 +39,7 @@ from ..fitting.distributions import chi2_sf, f_sf, norm_cdf, norm_ppf, norm_sf
 from .chi_bar_squared import mixture_p_value
 
 RHO_MAX = 0.95
+ROBUST_SE = 1.4       # relative standard error of robust_sigma x sqrt(second differences), white noise
 MAD_TO_SIGMA = 1.0 / norm_ppf(0.75)   # 1.4826
 
 
@@ -428,6 +429,30 @@ class NoiseCheck:
         return {"declared_sigma": self.declared, "robust_sigma": self.robust, "ratio": self.ratio,
                 "second_differences": self.used, "misdeclared": self.misdeclared,
                 "threshold": MISDECLARED_RATIO, "variance_p_value": self.variance_p}
+
+
+def above_white_part(r, mask, check: NoiseCheck, alpha: float = 0.01, model_error: float = 0.0) -> str | None:
+    """When the declared sigma was too low and the diagnosis estimated sigma from the residuals, a smooth
+    misfit the library cannot remove would be taken into that estimate.  The final residuals' rms is
+    therefore also judged against the white part of the noise found without a model (``check.robust``):
+    log(rms / robust) against its standard error sqrt(ROBUST_SE^2 / m + 1 / (2 n)) (m second differences,
+    n residuals; ROBUST_SE = 1.4 measured for white Gaussian noise, m = 22 to 299), one-sided at
+    ``alpha``; the model's own numerical error (``model_error``, rms: a mesh) is taken out of the rms
+    first.  None when the residuals are no larger than the noise; else why they are."""
+    mask = np.ones(np.asarray(r).size, dtype=bool) if mask is None else np.asarray(mask, dtype=bool)
+    x = np.asarray(r, dtype=float)[mask]
+    if x.size < 5 or not (check.robust > 0) or check.used < 1:
+        return None
+    rms = float(np.sqrt(max(float(np.mean(x * x)) - float(model_error) ** 2, 0.0)))
+    if rms <= check.robust:
+        return None
+    se = math.sqrt(ROBUST_SE ** 2 / check.used + 1.0 / (2.0 * x.size))
+    p = norm_sf(math.log(rms / check.robust) / se)
+    if p >= alpha:
+        return None
+    return (f"the final residuals' rms {rms:.4g}{' (less the numerical error)' if model_error else ''} is "
+            f"{rms / check.robust:.2f} x the white part of the noise ({check.robust:.4g}, from second differences "
+            f"without a model; p = {p:.2g}): a smooth misfit remains that the estimated sigma would hide")
 
 
 def check_declared_noise(r, groups, declared: float, mask=None, n_parameters: float | None = None,

@@ -88,6 +88,36 @@ def test_turn_tracks_with_the_noise_declared_too_low(tmp_path):
     assert d.noise_rms == pytest.approx(0.04, rel=0.15)
 
 
+
+def test_a_smooth_misfit_is_not_hidden_in_the_estimated_noise():
+    """With sigma estimated (a misdeclared noise level) the final rms is also judged against the white
+    part found without a model: white residuals at that level pass, a smooth misfit of 1 sigma on top
+    of them does not (the rms is then sqrt(2) x the white part, about 4 standard errors at m = 140)."""
+    from analysis.diagnosis.whiteness import NoiseCheck, above_white_part
+
+    rng = np.random.default_rng(4)
+    check = NoiseCheck(declared=0.5, robust=1.0, used=140, misdeclared=True)
+    white = rng.standard_normal(150)
+    assert above_white_part(white, None, check) is None
+    smooth = white + np.sqrt(2.0) * np.sin(np.linspace(0.0, 6.0 * np.pi, 150))
+    why = above_white_part(smooth, None, check)
+    assert why and "white part of the noise" in why
+    # a known numerical error of that size is no misfit
+    assert above_white_part(smooth, None, check, model_error=1.0) is None
+
+
+def test_an_outside_effect_under_misdeclared_noise_stays_unexplained(tmp_path):
+    """Runs whose radii are each off by their own factor (outside the library), 40 mm noise declared as
+    20 mm: the diagnosis estimates sigma, and the spread of the radii must not vanish into that
+    estimate (before the check: noise_misdeclared, nothing left over)."""
+    from analysis.track.benchmark_cases import run_independent_case
+
+    rec = run_independent_case({"effect": "radius_scatter", "strength": 3.0, "noise_kind": "misdeclared",
+                                "design": "sweep", "seed": 9087, "sign": -1})
+    assert rec["unexplained"] and rec["missing_effect"] is None
+    assert rec["verdict"] == "unexplained"
+
+
 # -- straight runs and traverses from the plain point-mass ODE (analysis/pointmass/independent.py) --
 @pytest.mark.parametrize("noise_kind", ["white", "ar", "outliers", "misdeclared"])
 def test_plain_traverse_under_each_kind_of_noise_names_no_effect(tmp_path, noise_kind):
