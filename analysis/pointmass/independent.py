@@ -11,12 +11,20 @@ with variational equations on a quintic spline through the case's profile table.
   the constraint force projected on the normal), photocell times from solve_ivp's event location;
   the case's profile table samples the analytic h;
 - traverse: Eq. 2.22, s'' = g sin(slope) cos(traverse) - F_f / m - F_d / m on the plane, N = m g
-  cos(slope); without effects also in closed form (:func:`traverse_closed_form`, the check of the
-  integration).
+  cos(slope); in closed form (:func:`traverse_closed_form`, the check of the integration) for every
+  effect but the drag crisis.
 
-Friction F_f = (mu + mu1 v) N (Eq. 2.1, 2.3); drag F_d = 0.5 rho CdA (1 - f S((v - v_crit) / w)) v^2
-(Eq. 2.4 with a drag crisis as in Eq. 2.9/2.10, S(z) = (1 + tanh(z / 2)) / 2, w = 1 m/s).  Both are
-written out below from the equations, not taken from :mod:`.forces`.
+The forces, written out below from the equations, not taken from :mod:`.forces`, with every effect
+of the library (docs/cases.md) and three that it does not have (the keys of a truth dict):
+
+- friction F_f = mu_eff N, mu_eff = (mu + mu1 v) (N / (m g))^(n - 1) (Eq. 2.1, 2.3; ``mu1``:
+  velocity_friction, ``load_n``: load_friction);
+- drag F_d = 0.5 rho CdA (1 - f S((u - v_crit) / w)) u |u| (Eq. 2.4 with a drag crisis as in
+  Eq. 2.9/2.10, S(z) = (1 + tanh(z / 2)) / 2, w = 1 m/s; ``drag_drop``, ``v_crit``:
+  reynolds_drag) on the air speed u = v + w_wind;
+- outside the library: ``wind`` (head_wind: a constant head wind w_wind [m/s]), ``patch`` on
+  ``patch_windows`` (snow_patch: mu (1 + a) on stretches of time, as the piecewise mu of Tab. 6.2),
+  ``gust`` on ``gust_window`` (gust: CdA (1 + a) for a while); the integration restarts at the jumps.
 
 Noise kinds: :mod:`analysis.diagnosis.benchmark_noise` (the "noise kind" column of docs/diagnosis.md;
 numpy only, no model code).
@@ -89,22 +97,83 @@ class PlainRun:
         return x, zt - zt[-1]
 
 
-def friction_coefficient(run: PlainRun, v, truth: dict):
-    """mu + mu1 v (Eq. 2.3)."""
-    return run.mu + truth.get("mu1", 0.0) * v
+# -- the truth's force laws, written out from the thesis's equations --------------------------
+#: the library's effects (analysis/pointmass/effects.py, docs/cases.md) and the keys of a truth dict
+LIBRARY_KEYS = {"velocity_friction": ("mu1",), "reynolds_drag": ("drag_drop", "v_crit"),
+                "load_friction": ("load_n",)}
+#: effects no library effect has, and their keys: a constant head wind w [m/s] (drag on the air speed
+#: v + w), a patch of other snow (mu (1 + a) on time windows [s]), a gust (CdA (1 + a) on a time window [s])
+OUTSIDE_KEYS = {"head_wind": ("wind",), "snow_patch": ("patch", "patch_windows"), "gust": ("gust", "gust_window")}
+PATCHES = ((0.2, 0.35), (0.65, 0.8))   # snow_patch: fractions of the run's duration
+GUST = ((0.4, 0.6),)                   # gust: fraction of the run's duration
 
 
-def drag_area(run: PlainRun, v, truth: dict):
-    """CdA (1 - f S((v - v_crit) / w)): a smooth drag crisis of depth f (Eq. 2.9/2.10)."""
+def _inside(t: float, windows) -> bool:
+    return any(a <= t < b for a, b in windows)
+
+
+def friction_coefficient(run: PlainRun, v, truth: dict, t: float = 0.0, load: float = 1.0):
+    """mu_eff = mu (1 + a on a snow patch) + mu1 v (Eq. 2.3), times (N / (m g))^(n - 1) (Eq. 2.1 with a load
+    exponent n; ``load`` = N / (m g)); ``t`` [s] a time inside the current stretch of constant snow."""
+    mu = run.mu * (1.0 + truth.get("patch", 0.0) if _inside(t, truth.get("patch_windows", ())) else 1.0)
+    mu = mu + truth.get("mu1", 0.0) * v
+    n = truth.get("load_n", 1.0)
+    return mu if n == 1.0 or load <= 0.0 else mu * load ** (n - 1.0)
+
+
+def drag_area(run: PlainRun, v, truth: dict, t: float = 0.0):
+    """CdA (1 - f S((u - v_crit) / w)) (1 + a in a gust): a smooth drag crisis of depth f (Eq. 2.9/2.10) at
+    the air speed u; ``t`` [s] a time inside the current stretch."""
+    cda = run.cda * (1.0 + truth.get("gust", 0.0) if _inside(t, truth.get("gust_window", ())) else 1.0)
     f = truth.get("drag_drop", 0.0)
     if f == 0.0:
-        return run.cda
+        return cda
     s = 0.5 * (1.0 + math.tanh(0.5 * (v - truth["v_crit"]) / CRISIS_WIDTH))
-    return run.cda * (1.0 - f * s)
+    return cda * (1.0 - f * s)
 
 
-def _straight_rhs(run: PlainRun, truth: dict):
-    m, rho = run.mass, run.air_density
+def drag_force(run: PlainRun, v, truth: dict, t: float = 0.0):
+    """F_d = 1/2 rho CdA_eff u |u| (Eq. 2.4), u = v + w the air speed against a head wind w."""
+    u = v + truth.get("wind", 0.0)
+    return 0.5 * run.air_density * drag_area(run, u, truth, t) * u * abs(u)
+
+
+def breaks_of(truth: dict) -> list[float]:
+    """The times [s] where the snow or the drag area jump (the integration restarts there)."""
+    return sorted({b for w in truth.get("patch_windows", ()) + truth.get("gust_window", ()) for b in w})
+
+
+def _piecewise(make_rhs, y0, t_end, breaks, *, events=(), t_eval=None):
+    """solve_ivp stretch by stretch between the jumps of ``breaks``; ``make_rhs(tw)`` is the right-hand side
+    of the stretch that contains the time tw.  Returns (t, y at t_eval, event times per event)."""
+    edges = [0.0] + [b for b in breaks if 0.0 < b < t_end] + [t_end]
+    y = np.asarray(y0, dtype=float)
+    hits = [[] for _ in events]
+    out_t, out_y = [], []
+    for k, (a, b) in enumerate(zip(edges[:-1], edges[1:])):
+        te = None
+        if t_eval is not None:
+            last = k == len(edges) - 2
+            te = t_eval[(t_eval >= a) & ((t_eval <= b) if last else (t_eval < b))]
+        # the stretch's end is kept among the output times: the next stretch starts from it
+        sol = solve_ivp(make_rhs(0.5 * (a + b)), (a, b), y, events=list(events) or None,
+                        t_eval=None if te is None else np.append(te, b) if not te.size or te[-1] < b else te, rtol=1e-12, atol=1e-12, method="DOP853")
+        if sol.status == -1:
+            raise RuntimeError(f"plain point-mass integration failed: {sol.message}")
+        for h, found in zip(hits, sol.t_events or []):
+            h.extend(found.tolist())
+        if te is not None:
+            out_t.append(sol.t[:te.size])
+            out_y.append(sol.y[:, :te.size])
+        if sol.status == 1:        # a terminal event
+            break
+        y = sol.y[:, -1]
+    t = np.concatenate(out_t) if out_t else np.zeros(0)
+    return t, (np.concatenate(out_y, axis=1) if out_y else np.zeros((len(y), 0))), hits
+
+
+def _straight_rhs(run: PlainRun, truth: dict, tw: float = 0.0):
+    m = run.mass
 
     def rhs(t, y):
         x, v = y
@@ -113,9 +182,8 @@ def _straight_rhs(run: PlainRun, truth: dict):
         s = h1 * c                                     # sin(alpha), < 0 downhill
         kappa = h2 * c ** 3
         normal = m * (G * c + kappa * v * v)
-        friction = friction_coefficient(run, v, truth) * normal
-        drag = 0.5 * rho * drag_area(run, v, truth) * v * v
-        return [v * c, -G * s - (friction + drag) / m]
+        friction = friction_coefficient(run, v, truth, tw, normal / (m * G)) * normal
+        return [v * c, -G * s - (friction + drag_force(run, v, truth, tw)) / m]
     return rhs
 
 
@@ -129,45 +197,124 @@ def straight_run_times(run: PlainRun, truth: dict | None = None) -> np.ndarray:
         events.append(ev)
     stop = lambda t, y: y[1] - 0.05  # noqa: E731  (the skier stops: no crossing follows)
     stop.terminal = True
-    sol = solve_ivp(_straight_rhs(run, truth), (0.0, 600.0), [0.0, run.v0], events=events + [stop],
-                    rtol=1e-12, atol=1e-12, method="DOP853")
+    _, _, hits = _piecewise(lambda tw: _straight_rhs(run, truth, tw), [0.0, run.v0], 600.0, breaks_of(truth),
+                            events=events + [stop])
     times = []
-    for xc, te in zip(run.photocells, sol.t_events[:-1]):
-        if te.size == 0:
+    for xc, te in zip(run.photocells, hits[:-1]):
+        if not te:
             raise ValueError(f"the skier does not reach the photocell at x = {xc} m")
         times.append(float(te[0]))
     return np.asarray(times)
 
 
+def _traverse_terms(run: PlainRun):
+    """(downhill pull along the traverse [m/s^2], N / m [m/s^2]) of Eq. 2.22 on the plane."""
+    slope, trav = math.radians(run.slope_deg), math.radians(run.traverse_deg)
+    return G * math.sin(slope) * math.cos(trav), G * math.cos(slope)
+
+
 def traverse_positions(run: PlainRun, truth: dict | None = None) -> tuple[np.ndarray, np.ndarray]:
     """(t, s): exact positions [m] along the traverse at the frame times (Eq. 2.22)."""
     truth = dict(truth or {})
-    a_slope = G * math.sin(math.radians(run.slope_deg)) * math.cos(math.radians(run.traverse_deg))
-    n_over_m = G * math.cos(math.radians(run.slope_deg))
-    k = 0.5 * run.air_density / run.mass
+    a_slope, n_over_m = _traverse_terms(run)
+    load = n_over_m / G
 
-    def rhs(t, y):
-        v = y[1]
-        return [v, a_slope - friction_coefficient(run, v, truth) * n_over_m - k * drag_area(run, v, truth) * v * v]
+    def make_rhs(tw):
+        def rhs(t, y):
+            v = y[1]
+            return [v, a_slope - friction_coefficient(run, v, truth, tw, load) * n_over_m
+                    - drag_force(run, v, truth, tw) / run.mass]
+        return rhs
 
     t = np.arange(int(round(run.duration * run.rate)) + 1) / run.rate
-    sol = solve_ivp(rhs, (0.0, float(t[-1])), [0.0, run.v0], t_eval=t, rtol=1e-12, atol=1e-12, method="DOP853")
-    if not sol.success:
-        raise RuntimeError(f"traverse integration failed: {sol.message}")
-    return t, sol.y[0]
+    tt, y, _ = _piecewise(make_rhs, [0.0, run.v0], float(t[-1]), breaks_of(truth), t_eval=t)
+    if tt.size != t.size:
+        raise RuntimeError("traverse integration did not reach the last frame")
+    return t, y[0]
 
 
-def traverse_closed_form(run: PlainRun, t) -> np.ndarray:
-    """s(t) of Eq. 2.22 without effects: s'' = a + b s'^2, a > 0 > b, v0 below the terminal speed:
-    s = ln(cosh(c t + phi0) / cosh(phi0)) / (-b), c = sqrt(-a b), phi0 = artanh(v0 / v_inf)."""
-    a = G * (math.sin(math.radians(run.slope_deg)) * math.cos(math.radians(run.traverse_deg))
-             - run.mu * math.cos(math.radians(run.slope_deg)))
-    b = -0.5 * run.air_density * run.cda / run.mass
-    v_inf = math.sqrt(a / -b)
-    c = math.sqrt(-a * b)
-    phi0 = math.atanh(run.v0 / v_inf)
+def _riccati(a: float, b: float, u0: float, t):
+    """(integral of u, u) over t >= 0 of u' = a + b u^2, a > 0 > b: u = u_inf tanh(c t + phi) below the
+    terminal speed u_inf = sqrt(-a / b), u_inf coth(c t + phi) above it, c = sqrt(-a b)."""
+    u_inf, c = math.sqrt(a / -b), math.sqrt(-a * b)
     t = np.asarray(t, dtype=float)
-    return (np.log(np.cosh(c * t + phi0)) - math.log(math.cosh(phi0))) / -b
+    if u0 < u_inf:
+        phi = math.atanh(u0 / u_inf)
+        return (np.log(np.cosh(c * t + phi)) - math.log(math.cosh(phi))) / -b, u_inf * np.tanh(c * t + phi)
+    phi = math.atanh(u_inf / u0)        # coth(phi) = u0 / u_inf
+    return (np.log(np.sinh(c * t + phi)) - math.log(math.sinh(phi))) / -b, u_inf / np.tanh(c * t + phi)
+
+
+def traverse_closed_form(run: PlainRun, t, truth: dict | None = None) -> np.ndarray:
+    """s(t) of Eq. 2.22 in closed form for the effects that keep s'' quadratic in v = s' on each stretch
+    (mu1, load_n, wind, patch, gust; not a drag crisis; v + w > 0): s'' = A + B v + C v^2 with
+    A = g sin(slope) cos(traverse) - mu L g cos(slope) - k w^2, B = -mu1 L g cos(slope) - 2 k w, C = -k,
+    L = cos(slope)^(n-1), k = rho CdA / (2 m); u = v + B / (2 C) obeys u' = (A - B^2 / (4 C)) + C u^2
+    (:func:`_riccati`), restarted at every jump of the snow or the drag area."""
+    truth = dict(truth or {})
+    if truth.get("drag_drop", 0.0):
+        raise ValueError("a drag crisis has no closed form")
+    pull, n_over_m = _traverse_terms(run)
+    load = (n_over_m / G) ** (truth.get("load_n", 1.0) - 1.0)
+    w, mu1 = truth.get("wind", 0.0), truth.get("mu1", 0.0)
+    t = np.asarray(t, dtype=float)
+    out = np.empty_like(t)
+    edges = [0.0] + [b for b in breaks_of(truth) if 0.0 < b < t[-1]] + [math.inf]
+    s0, v0 = 0.0, run.v0
+    for a_, b_ in zip(edges[:-1], edges[1:]):
+        tw = a_ + 0.5 * (min(b_, t[-1] + 1.0) - a_)
+        mu = friction_coefficient(run, 0.0, {k: v for k, v in truth.items() if k != "mu1"}, tw)  # mu (1 + a)
+        k = 0.5 * run.air_density * drag_area(run, 0.0, truth, tw) / run.mass
+        A = pull - mu * load * n_over_m - k * w * w
+        B = -mu1 * load * n_over_m - 2.0 * k * w
+        C = -k
+        shift = B / (2.0 * C)
+        sel = (t >= a_) & (t < b_)
+        integral, u = _riccati(A - B * B / (4.0 * C), C, v0 + shift, np.concatenate([t[sel] - a_, [b_ - a_]])
+                               if math.isfinite(b_) else t[sel] - a_)
+        out[sel] = s0 + integral[:sel.sum()] - shift * (t[sel] - a_)
+        if math.isfinite(b_):
+            s0, v0 = s0 + integral[-1] - shift * (b_ - a_), u[-1] - shift
+    return out
+
+
+def duration_of(run: PlainRun) -> float:
+    """The duration [s] of the run without effects: the last photocell time, or the filmed time."""
+    return float(straight_run_times(run)[-1]) if run.kind == "straight_run" else float(run.duration)
+
+
+def effect_truth(run: PlainRun, effect: str | None, value: float, *, v_crit: float | None = None) -> dict:
+    """The truth dict of one hidden effect at ``value`` (its first parameter: mu1 [s/m], drag_drop, load_n,
+    wind [m/s], the patch's or the gust's fraction a); snow patches and the gust on the fractions
+    :data:`PATCHES` and :data:`GUST` of the run's duration without effects."""
+    if effect is None:
+        return {}
+    if effect == "velocity_friction":
+        return {"mu1": value}
+    if effect == "reynolds_drag":
+        return {"drag_drop": value, "v_crit": float(v_crit if v_crit is not None else V_CRIT[run.kind])}
+    if effect == "load_friction":
+        return {"load_n": value}
+    if effect == "head_wind":
+        return {"wind": value}
+    if effect == "snow_patch":
+        T = duration_of(run)
+        return {"patch": value, "patch_windows": tuple((a * T, b * T) for a, b in PATCHES)}
+    if effect == "gust":
+        T = duration_of(run)
+        return {"gust": value, "gust_window": tuple((a * T, b * T) for a, b in GUST)}
+    raise ValueError(f"unknown effect '{effect}'; known: {sorted(LIBRARY_KEYS) + sorted(OUTSIDE_KEYS)}")
+
+
+#: critical speed of a hidden drag crisis [m/s], inside the speeds of each kind's run (2-27 m/s on the
+#: straight run, 0.6-16 m/s in the 6 s traverse)
+V_CRIT = {"straight_run": 18.0, "traverse": 10.5}
+
+
+def _text(value) -> str:
+    if isinstance(value, (tuple, list)):
+        return "[" + ", ".join(_text(v) for v in value) + "]"
+    return f"{value:.4g}"
 
 
 def write_plain_case(folder, run: PlainRun, truth: dict | None = None, *, noise_kind: str = "white",
@@ -178,7 +325,7 @@ def write_plain_case(folder, run: PlainRun, truth: dict | None = None, *, noise_
 
     rng = np.random.default_rng(seed)
     truth = dict(truth or {})
-    hidden = ", ".join(f"{k} = {v:g}" for k, v in truth.items()) or "none"
+    hidden = ", ".join(f"{k} = {_text(v)}" for k, v in truth.items()) or "none"
     known = {"mass": run.mass, "air_density": run.air_density}
     if run.kind == "straight_run":
         exact = straight_run_times(run, truth)

@@ -54,3 +54,97 @@ def test_written_cases_declare_sigma_whatever_the_noise(tmp_path):
         case = load_case(write_plain_case(tmp_path / kind, RUNS[kind], {"mu1": 1e-3}, noise_kind="misdeclared"))
         assert case.experiment == kind
         assert list(case.noise.values()) == [RUNS[kind].sigma]
+
+
+# -- the effects of the library and outside it, against closed forms ---------------------------------
+from dataclasses import replace  # noqa: E402
+
+from scipy.optimize import brentq  # noqa: E402
+
+from analysis.pointmass.independent import GUST, PATCHES, V_CRIT, drag_force, effect_truth  # noqa: E402
+
+
+def _riccati_by_hand(a, b, v0, t):
+    """s(t) of s'' = a + b s'^2 below the terminal speed (the ln cosh of Eq. 2.22), written again here."""
+    c, v_inf = math.sqrt(-a * b), math.sqrt(a / -b)
+    phi = math.atanh(v0 / v_inf)
+    return (np.log(np.cosh(c * t + phi)) - math.log(math.cosh(phi))) / -b
+
+
+def test_head_wind_traverse_is_the_ln_cosh_of_the_air_speed():
+    """s'' = A - k (s' + w)^2: the air speed u = s' + w obeys Eq. 2.22 with u0 = v0 + w, s = S_u(t) - w t."""
+    run, w = RUNS["traverse"], 4.0
+    t, s = traverse_positions(run, {"wind": w})
+    slope, trav = math.radians(run.slope_deg), math.radians(run.traverse_deg)
+    a = G * (math.sin(slope) * math.cos(trav) - run.mu * math.cos(slope))
+    b = -0.5 * run.air_density * run.cda / run.mass
+    assert np.max(np.abs(s - (_riccati_by_hand(a, b, run.v0 + w, t) - w * t))) < 1e-8
+    assert np.max(np.abs(s - traverse_closed_form(run, t, {"wind": w}))) < 1e-8
+    assert s[-1] < traverse_positions(run)[1][-1] - 2.0      # the wind costs metres
+
+
+@pytest.mark.parametrize("truth", [{"mu1": 0.003}, {"mu1": -0.001, "load_n": 1.6}, {"load_n": 0.6, "wind": 2.0}])
+def test_traverse_with_speed_and_load_friction_matches_the_closed_form(truth):
+    run = RUNS["traverse"]
+    t, s = traverse_positions(run, truth)
+    ref = traverse_closed_form(run, t, truth)
+    assert np.max(np.abs(s - ref)) < 1e-8
+    assert np.max(np.abs(s - traverse_positions(run)[1])) > 0.1      # the effect is there
+
+
+@pytest.mark.parametrize("effect, value", [("snow_patch", 0.5), ("gust", 1.5), ("gust", -0.5)])
+def test_traverse_stretches_match_the_closed_form_restarted_at_each_jump(effect, value):
+    """A gust of 1.5 x more drag area slows the skier above the stretch's terminal speed (the coth branch)."""
+    run = RUNS["traverse"]
+    truth = effect_truth(run, effect, value)
+    windows = truth.get("patch_windows", truth.get("gust_window"))
+    fractions = PATCHES if effect == "snow_patch" else GUST
+    assert np.ravel(windows) == pytest.approx(np.ravel(fractions) * run.duration)
+    t, s = traverse_positions(run, truth)
+    assert np.max(np.abs(s - traverse_closed_form(run, t, truth))) < 1e-8
+    before = t < windows[0][0]
+    assert np.max(np.abs(s - traverse_positions(run)[1])[before]) < 1e-9 < np.abs(s - traverse_positions(run)[1])[-1]
+
+
+def test_straight_run_on_a_constant_slope_with_every_quadratic_effect():
+    """On a constant slope N = m g cos(slope): mu1, load_n and a head wind keep s'' quadratic in s'; the
+    photocell times invert the closed form (a traverse straight down the fall line)."""
+    truth = {"mu1": 0.002, "load_n": 1.4, "wind": 3.0}
+    run = PlainRun("straight_run", sigma=1e-4, mu=0.03, cda=0.3, v0=2.0, slope_start_deg=18.0, slope_end_deg=18.0,
+                   photocells=(10.0, 60.0, 150.0, 300.0))
+    times = straight_run_times(run, truth)
+    line = PlainRun("traverse", sigma=0.02, mu=0.03, cda=0.3, v0=2.0, slope_deg=18.0, traverse_deg=0.0)
+    s = np.array(run.photocells) / math.cos(math.radians(18.0))
+    exact = [brentq(lambda tt: traverse_closed_form(line, np.array([0.0, tt]), truth)[1] - si, 1e-6, 100.0,
+                    xtol=1e-14) for si in s]
+    assert times == pytest.approx(exact, abs=1e-9)
+
+
+def test_a_drag_crisis_sets_the_terminal_speed_of_a_long_traverse():
+    """After ten minutes on the plane the speed is the root of g sin cos - mu g cos = k CdA (1 - f S) v^2."""
+    run = replace(RUNS["traverse"], duration=600.0, rate=1.0)
+    truth = effect_truth(run, "reynolds_drag", 0.4)
+    assert truth["v_crit"] == V_CRIT["traverse"]
+    t, s = traverse_positions(run, truth)
+    slope, trav = math.radians(run.slope_deg), math.radians(run.traverse_deg)
+    pull = G * (math.sin(slope) * math.cos(trav) - run.mu * math.cos(slope))
+    crisis = lambda v: 1.0 - 0.4 * 0.5 * (1.0 + math.tanh(0.5 * (v - truth["v_crit"])))  # noqa: E731
+    v_inf = brentq(lambda v: pull - 0.5 * run.air_density * run.cda * crisis(v) * v * v / run.mass, 1.0, 60.0)
+    assert s[-1] - s[-2] == pytest.approx(v_inf, rel=1e-6)
+    assert v_inf > 1.2 * math.sqrt(pull / (0.5 * run.air_density * run.cda / run.mass))   # the crisis is passed
+
+
+def test_drag_acts_on_the_air_speed():
+    run = RUNS["straight_run"]
+    assert drag_force(run, 10.0, {"wind": 5.0}) == pytest.approx(0.5 * run.air_density * run.cda * 225.0)
+    assert drag_force(run, 2.0, {"wind": -5.0}) == pytest.approx(-0.5 * run.air_density * run.cda * 9.0)
+
+
+def test_written_outside_effects_name_their_truth(tmp_path):
+    run = RUNS["straight_run"]
+    truth = effect_truth(run, "snow_patch", 0.3)
+    case = load_case(write_plain_case(tmp_path / "patch", run, truth, seed=3))
+    assert "patch_windows = [" in (tmp_path / "patch" / "case.toml").read_text()
+    assert case.experiment == "straight_run"
+    with pytest.raises(ValueError, match="unknown effect"):
+        effect_truth(run, "ice", 0.1)
