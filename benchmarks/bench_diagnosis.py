@@ -36,8 +36,13 @@ limit (turn_track penetration, effective_radius and sideslip; velocity_friction 
 run and traverse): how often it is significant, named, anything named; OUT/detection_SEED.json.
 
 ``--two-effects N``: N cases with two hidden effects (penetration and sideslip in one turn track; a
-speed-growing friction and a drag crisis in one 10 s traverse): both found, the stronger first, every
+speed-growing friction and a drag crisis in one 10 s traverse, N per noise kind of ``--noise-kinds``,
+e.g. ``--noise-kinds white ar outliers misdeclared``): both found, the stronger first, every
 interval covering the truth; OUT/two_effects_SEED.json.
+
+:func:`independent_jobs`: the cases of the independent generators (straight runs and traverses from the
+plain ODE of Eq. 2.17-2.22, analysis.pointmass.independent), every effect at 3 and 10 x the noise under
+every noise kind.
 """
 from __future__ import annotations
 
@@ -53,6 +58,7 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from analysis.diagnosis.benchmark import format_summary, run_benchmark, summarize  # noqa: E402
+from analysis.diagnosis.benchmark_noise import NOISE_KINDS  # noqa: E402
 
 
 KINDS = ("turn_track", "ski_load", "straight_run", "traverse", "dlt")
@@ -71,6 +77,16 @@ def benchmark_jobs(full: bool = True) -> list:
             ("dlt", run_dlt_case, dlt_points(full=full))]
 
 
+# -- the independent generators (no import of the model each kind tests): one entry per kind ---------
+def independent_jobs(per_cell: int = 1, seed: int = 9000, noise_kinds=None) -> list:
+    """(name, point function, points) of the benchmark on the independent generators: every library effect
+    and every effect outside it at 3 and 10 x the noise under each noise kind, ``per_cell`` seeds each."""
+    from analysis.pointmass.benchmark_cases import independent_points, run_independent_case
+
+    return [("friction", run_independent_case,
+             independent_points(per_cell=per_cell, seed=seed, noise_kinds=noise_kinds))]
+
+
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--workers", type=int, default=2, help="local Dask workers (0: in this process)")
@@ -83,7 +99,10 @@ def main(argv=None) -> int:
                    "study resumes there)")
     p.add_argument("--detection", type=int, metavar="N", help="the detection-limit study: N cases per effect "
                    "and multiple of its limit")
-    p.add_argument("--two-effects", type=int, metavar="N", help="N cases with two hidden effects per kind")
+    p.add_argument("--two-effects", type=int, metavar="N", help="N cases with two hidden effects per kind "
+                   "(and per noise kind of --noise-kinds)")
+    p.add_argument("--noise-kinds", nargs="+", choices=NOISE_KINDS, default=["white"],
+                   help="the noise kinds of --two-effects (analysis/diagnosis/benchmark_noise.py; default white)")
     args = p.parse_args(argv)
     if args.noise_study:
         return noise_study(args)
@@ -210,7 +229,7 @@ def detection_study(args) -> int:
 def two_effect_study(args) -> int:
     """N cases with two hidden effects per kind."""
     from analysis.diagnosis.benchmark import two_effect_table
-    from analysis.pointmass.benchmark_cases import run_plain_two_case
+    from analysis.pointmass.benchmark_cases import plain_two_points, run_plain_two_case
     from analysis.track.benchmark_cases import run_turn_two_case
 
     t0 = time.perf_counter()
@@ -219,7 +238,8 @@ def two_effect_study(args) -> int:
     if args.only is None or "turn_track" in args.only:
         jobs.append(("turn_track two effects", run_turn_two_case, [{"seed": s} for s in seeds]))
     if args.only is None or "traverse" in args.only:
-        jobs.append(("traverse two effects", run_plain_two_case, [{"seed": s} for s in seeds]))
+        jobs.append(("traverse two effects", run_plain_two_case,
+                     plain_two_points(per_kind=args.two_effects, seed=args.seed, noise_kinds=args.noise_kinds)))
     records, failures = _run_jobs(jobs, args)
     print(two_effect_table(records))
     _write(args, "two_effects", records, failures, t0)

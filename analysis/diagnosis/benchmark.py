@@ -262,13 +262,14 @@ def two_effect_table(records: Sequence[Mapping]) -> str:
     from .tables import text_grid
 
     rows = []
-    for kind in sorted({r["kind"] for r in records}):
-        rs = [r for r in records if r["kind"] == kind]
+    key = lambda r: (r["kind"], r.get("noise_kind", "white"))  # noqa: E731
+    for kind, noise in sorted({key(r) for r in records}):
+        rs = [r for r in records if key(r) == (kind, noise)]
         n = len(rs)
         cnt = lambda k: f"{sum(bool(r[k]) for r in rs)}/{n}"  # noqa: E731
         firsts = Counter(r["first"] for r in rs)
-        rows.append([kind, " + ".join(rs[0]["effects"]), str(n), cnt("both"), cnt("in_order"), cnt("covered"),
+        rows.append([kind, noise, " + ".join(rs[0]["effects"]), str(n), cnt("both"), cnt("in_order"), cnt("covered"),
                      ", ".join(f"{k} {v}" for k, v in firsts.most_common()),
                      f"{max(r['final_rms_sigma'] for r in rs):.2f}"])
-    return text_grid(["kind", "effects", "cases", "both found", "stronger first", "all intervals cover",
+    return text_grid(["kind", "noise kind", "effects", "cases", "both found", "stronger first", "all intervals cover",
                       "added first", "final rms / noise (max)"], rows)

@@ -3,6 +3,7 @@ DAE truth, written, diagnosed from its folder with the ODE model, scored
 (:mod:`analysis.diagnosis.benchmark`)."""
 from __future__ import annotations
 
+import functools
 import time
 
 from ..diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, score_case
@@ -12,12 +13,16 @@ from .hidden_effects import (DESIGNS, LIBRARY, PARAMETER_OF, base_misfit, noise_
 
 def distinguishable(effect: str, value: float, design) -> bool:
     """Does every other applicable library effect leave a detectable misfit on the noise-free data?"""
+    return distinguishable_on(noise_free(effect, value, design), effect, design.sigma)
+
+
+def distinguishable_on(exp, effect: str | None, sigma: float) -> bool:
+    """benchmark.py's rule on the noise-free experiment ``exp``: every applicable library effect other
+    than ``effect`` fitted to it leaves sum r^2 / sigma^2 >= DETECTABLE."""
     from .effects import EFFECTS
     from ..diagnosis.model_fit import evaluate_model
 
-    exp = noise_free(effect, value, design)
-    base = exp.fit([])
-    start = base.values
+    start = exp.fit([]).values
     for other in LIBRARY:
         e = EFFECTS[other]
         if other == effect or exp.applicable(e):
@@ -26,7 +31,7 @@ def distinguishable(effect: str, value: float, design) -> bool:
             fit = evaluate_model(exp, [e], starts=[{**start, **s} for s in exp.effect_starts(e)]).fit
         except Exception:
             continue
-        if fit.rss / design.sigma ** 2 < DETECTABLE:
+        if fit.rss / sigma ** 2 < DETECTABLE:
             return False
     return True
 
@@ -107,7 +112,7 @@ def run_plain_null_case(point: dict) -> dict:
                       n=n, extra={"kind": kind, "noise_kind": noise_kind, "generator": "independent",
                                   "design": "plain", "seed": seed, "setup_seconds": 0.0,
                                   "base_fit_seconds": t_base, "estimated_sigma": d.noise_rms,
-                                  "true_sigma": sigma})
+                                  "true_sigma": sigma, "role": "none", "reported_limit": None})
 
 
 def plain_null_points(kinds=("straight_run", "traverse"), per_kind: int = 50, seed: int = 5000) -> list[dict]:
@@ -161,17 +166,139 @@ def _alone_misfit(run, truth) -> float:
 
 
 def run_plain_two_case(point: dict) -> dict:
-    """A speed-growing friction and a drag crisis in one 10 s traverse from the plain ODE."""
+    """A speed-growing friction and a drag crisis in one 10 s traverse from the plain ODE, under the noise
+    kind ``noise_kind`` (default white)."""
     from ..diagnosis.benchmark import two_effect_record
+    from ..diagnosis.benchmark_noise import check_noise_kind, true_sigma
     from .independent import RUNS, write_plain_case
 
     run = RUNS[point.get("run", "long_traverse")]
     truth = dict(point.get("truth", TWO_EFFECTS))
     seed = int(point["seed"])
+    noise_kind = check_noise_kind(point.get("noise_kind", "white"))
+    sigma = true_sigma(noise_kind, run.sigma)
     alone = {"velocity_friction": _alone_misfit(run, {"mu1": truth["mu1"]}),
              "reynolds_drag": _alone_misfit(run, {k: truth[k] for k in ("drag_drop", "v_crit")})}
-    d, _ = diagnose_written(lambda folder: write_plain_case(folder, run, truth, seed=seed))
+    d, t_base = diagnose_written(lambda folder: write_plain_case(folder, run, truth, noise_kind=noise_kind, seed=seed))
     return two_effect_record(d, truth=truth, effects=["velocity_friction", "reynolds_drag"],
                              stronger=max(alone, key=alone.get),
-                             extra={"kind": run.kind, "design": point.get("run", "long_traverse"), "seed": seed,
-                                    "alone_rms_sigma": {e: m / run.sigma for e, m in alone.items()}})
+                             extra={"kind": run.kind, "noise_kind": noise_kind, "generator": "independent",
+                                    "design": point.get("run", "long_traverse"), "seed": seed,
+                                    "true_sigma": sigma, "estimated_sigma": d.noise_rms,
+                                    "final_rms_true_sigma": d.final.rms / sigma, "base_fit_seconds": t_base,
+                                    "alone_rms_sigma": {e: m / sigma for e, m in alone.items()}})
+
+
+def plain_two_points(per_kind: int = 5, seed: int = 8000, noise_kinds=None) -> list[dict]:
+    """``per_kind`` two-effect traverses under each noise kind (default all four), the kinds taking turns."""
+    from ..diagnosis.benchmark_noise import NOISE_KINDS, check_noise_kind
+
+    kinds = [check_noise_kind(k) for k in (noise_kinds or NOISE_KINDS)]
+    return [{"noise_kind": nk, "seed": seed + 100 * k + i} for i in range(per_kind) for k, nk in enumerate(kinds)]
+
+
+# -- the benchmark on the plain ODE (analysis.pointmass.independent): every effect, every noise kind ----
+#: the effects of each kind: the library's that apply (load_friction needs a normal force that varies:
+#: not on a traverse, Eq. 2.22) and the three outside it
+INDEPENDENT_EFFECTS = {
+    "straight_run": ("velocity_friction", "reynolds_drag", "load_friction", "head_wind", "snow_patch", "gust"),
+    "traverse": ("velocity_friction", "reynolds_drag", "head_wind", "snow_patch", "gust"),
+}
+#: first step of the strength secant, null value and physical limits of each effect's first parameter
+#: (mu1 [s/m], drag_drop, load_n, head wind [m/s], the patch's and the gust's fraction)
+INDEPENDENT_PROBE = {"velocity_friction": 2e-4, "reynolds_drag": 0.1, "load_friction": 0.3, "head_wind": 2.0,
+                     "snow_patch": 0.2, "gust": 0.2}
+INDEPENDENT_NULL = {"load_friction": 1.0}
+#: the run of each kind (:data:`.independent.RUNS`): the traverse filmed for 10 s, long enough to pass a drag crisis
+INDEPENDENT_RUN = {"straight_run": "straight_run", "traverse": "long_traverse"}
+INDEPENDENT_LIMITS = {"velocity_friction": (-2.5e-4, 0.01), "reynolds_drag": (0.0, 0.8), "load_friction": (0.3, 2.5),
+                      "head_wind": (-10.0, 15.0), "snow_patch": (-0.8, 3.0), "gust": (-0.8, 3.0)}
+
+
+def independent_points(per_cell: int = 1, seed: int = 9000, kinds=("straight_run", "traverse"),
+                       strengths=(3.0, 10.0), noise_kinds=None) -> list[dict]:
+    """Every effect of :data:`INDEPENDENT_EFFECTS` at ``strengths`` (x the true noise) under every noise kind,
+    ``per_cell`` seeds each; the noise kinds take turns (a study cut short has as many of each)."""
+    from ..diagnosis.benchmark_noise import NOISE_KINDS, check_noise_kind
+
+    nks = [check_noise_kind(k) for k in (noise_kinds or NOISE_KINDS)]
+    cells = [(kind, effect, strength) for kind in kinds for effect in INDEPENDENT_EFFECTS[kind] for strength in strengths]
+    pts = []
+    for i in range(per_cell):
+        for k, nk in enumerate(nks):
+            for j, (kind, effect, strength) in enumerate(cells):
+                pts.append({"kind": kind, "effect": effect, "strength": float(strength), "noise_kind": nk,
+                            "seed": seed + 10000 * i + 1000 * k + j})
+    return pts
+
+
+def _noise_free_plain(design: str, truth: dict):
+    """The diagnosis experiment of the noise-free plain case of the run ``design`` (read back from its
+    written folder)."""
+    import tempfile
+    from pathlib import Path
+
+    from ..diagnosis.engine import load_experiment
+    from .independent import RUNS, write_plain_case
+
+    with tempfile.TemporaryDirectory(prefix="skisnow_bench_") as tmp:
+        return load_experiment(write_plain_case(Path(tmp) / "case", RUNS[design], truth, noise_kind=None))
+
+
+@functools.lru_cache(maxsize=64)
+def independent_calibration(kind: str, effect: str, strength: float, sigma: float) -> tuple[float, float, bool, int]:
+    """(value, strength reached, distinguishable, n) of ``effect`` in the plain ``kind``: the first parameter
+    whose noise-free base misfit is ``strength`` x ``sigma`` (a secant in the distance from the null value,
+    capped at :data:`INDEPENDENT_LIMITS`), and benchmark.py's distinguishability at that value."""
+    from .independent import RUNS, effect_truth
+
+    design = INDEPENDENT_RUN[kind]
+    run = RUNS[design]
+    null = INDEPENDENT_NULL.get(effect, 0.0)
+    lo, hi = INDEPENDENT_LIMITS[effect]
+    target = strength * sigma
+    delta = INDEPENDENT_PROBE[effect]
+    value = null + delta
+    for _ in range(5):
+        value = min(max(null + delta, lo), hi)
+        m = _noise_free_plain(design, effect_truth(run, effect, value)).fit([]).rms
+        if m <= 0 or abs(m - target) < 0.03 * target:
+            break
+        delta = (value - null) * target / m
+    value = min(max(null + delta, lo), hi)
+    exp = _noise_free_plain(design, effect_truth(run, effect, value))
+    fit = exp.fit([])
+    return value, fit.rms / sigma, distinguishable_on(exp, effect, sigma), fit.n
+
+
+def run_independent_case(point: dict) -> dict:
+    """One case of :func:`independent_points`: ``kind``, ``effect``, ``strength`` (x the true noise),
+    ``noise_kind``, ``seed``; the truth from the plain ODE (:mod:`.independent`), diagnosed from its folder."""
+    from ..diagnosis.benchmark_noise import check_noise_kind, true_sigma
+    from .independent import RUNS, effect_truth, write_plain_case
+
+    kind, effect = point["kind"], point["effect"]
+    noise_kind = check_noise_kind(point.get("noise_kind", "white"))
+    seed = int(point.get("seed", 0))
+    design = INDEPENDENT_RUN[kind]
+    run = RUNS[design]
+    sigma = true_sigma(noise_kind, run.sigma)
+    t0 = time.perf_counter()
+    value, strength, sep, n = independent_calibration(kind, effect, float(point["strength"]), sigma)
+    truth = effect_truth(run, effect, value)
+    setup = time.perf_counter() - t0
+    d, t_base = diagnose_written(lambda folder: write_plain_case(folder, run, truth, noise_kind=noise_kind, seed=seed))
+    library = effect in LIBRARY
+    parameter = PARAMETER_OF.get(effect)
+    own = [x for x in d.detection_limits if x.effect == effect and x.parameters] if library else []
+    return score_case(d, truth_effect=effect, in_library=library, parameter=parameter, value=value, sigma=sigma,
+                      strength=strength, n=n, distinguishable=sep,
+                      extra={"kind": kind, "generator": "independent", "noise_kind": noise_kind, "design": design,
+                             "seed": seed, "setup_seconds": setup, "base_fit_seconds": t_base,
+                             "estimated_sigma": d.noise_rms, "true_sigma": sigma,
+                             "role": "library" if library else "outside",
+                             "reported_limit": own[0].parameters[0].limit if own else None,
+                             "requested_strength": float(point["strength"]), "hidden_value": value,
+                             "truth_parameters": {k: v for k, v in truth.items() if not isinstance(v, tuple)},
+                             "suspicions": [s.to_dict() for s in d.suspicions],
+                             "structure": [s.to_dict() for s in d.structure[:3]]})

@@ -307,8 +307,13 @@ def effect_truth(run: PlainRun, effect: str | None, value: float, *, v_crit: flo
 
 
 #: critical speed of a hidden drag crisis [m/s], inside the speeds of each kind's run (2-27 m/s on the
-#: straight run, 0.6-16 m/s in the 6 s traverse)
-V_CRIT = {"straight_run": 18.0, "traverse": 10.5}
+#: straight run, 0.6-22 m/s in the 10 s traverse: a crisis in the 6 s traverse, 0.6-16 m/s, is absorbed by
+#: CdA and mu to below 2 sigma at any depth)
+V_CRIT = {"straight_run": 18.0, "traverse": 16.0}
+
+
+def _noise(kind, n, sigma, rng):
+    return (np.zeros(n), []) if kind is None else series_noise(kind, n, sigma, rng)
 
 
 def _text(value) -> str:
@@ -317,10 +322,11 @@ def _text(value) -> str:
     return f"{value:.4g}"
 
 
-def write_plain_case(folder, run: PlainRun, truth: dict | None = None, *, noise_kind: str = "white",
+def write_plain_case(folder, run: PlainRun, truth: dict | None = None, *, noise_kind: str | None = "white",
                      seed: int = 0, overwrite: bool = False):
     """Write a straight_run or traverse case folder (docs/cases.md) of the truth plus noise; returns
-    the folder.  case.toml declares ``run.sigma`` whatever the noise kind."""
+    the folder.  case.toml declares ``run.sigma`` whatever the noise kind; ``noise_kind=None``: the
+    noise-free data (the strength of an effect: the base model's misfit to them)."""
     from ..cases import write_case
 
     rng = np.random.default_rng(seed)
@@ -329,7 +335,7 @@ def write_plain_case(folder, run: PlainRun, truth: dict | None = None, *, noise_
     known = {"mass": run.mass, "air_density": run.air_density}
     if run.kind == "straight_run":
         exact = straight_run_times(run, truth)
-        e, outliers = series_noise(noise_kind, exact.size, run.sigma, rng)
+        e, outliers = _noise(noise_kind, exact.size, run.sigma, rng)
         data = exact + e
         if np.any(np.diff(data) <= 0):
             raise ValueError("noise made the photocell times non-increasing; use another random seed")
@@ -339,17 +345,17 @@ def write_plain_case(folder, run: PlainRun, truth: dict | None = None, *, noise_
         noise_key = {"sigma_t": run.sigma}
     elif run.kind == "traverse":
         t, exact = traverse_positions(run, truth)
-        e, outliers = series_noise(noise_kind, exact.size, run.sigma, rng)
+        e, outliers = _noise(noise_kind, exact.size, run.sigma, rng)
         tables = {"positions": {"t": t.tolist(), "s": (exact + e).tolist()}}
         known.update(slope_deg=run.slope_deg, traverse_deg=run.traverse_deg)
         noise_key = {"sigma_s": run.sigma}
     else:
         raise ValueError(f"kind must be 'straight_run' or 'traverse', got {run.kind!r}")
     comments = [f"SYNTHETIC DATA (analysis.pointmass.independent, seed {seed}): plain point-mass ODE, "
-                f"mu {run.mu:g}, CdA {run.cda:g} m^2, v0 {run.v0:g} m/s; hidden: {hidden}; {noise_kind} noise"
+                f"mu {run.mu:g}, CdA {run.cda:g} m^2, v0 {run.v0:g} m/s; hidden: {hidden}; {noise_kind or 'no'} noise"
                 + (f", outliers at rows {[k + 1 for k in outliers]}" if outliers else "")]
     return write_case(folder, run.kind, tables, known=known, noise=noise_key, comments=comments,
-                      title=f"SYNTHETIC {run.kind} (plain ODE): hidden {hidden}, {noise_kind} noise",
+                      title=f"SYNTHETIC {run.kind} (plain ODE): hidden {hidden}, {noise_kind or 'no'} noise",
                       overwrite=overwrite)
 
 
