@@ -254,10 +254,13 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
         unexplained = True
         if name not in ("unexplained",):
             name = "unexplained"
-    structure = []
+    structure, regressed = [], final
     if unexplained:     # where the remaining structure lies: the final residuals against the features
+        if suspicions:  # ... or what the suspicious effects stand in for: the last rung without them
+            bad = {s.effect for s in suspicions}
+            regressed = next((r.model for r in reversed(rungs) if not bad & {e.id for e in r.effects}), final)
         try:
-            structure = feature_shares(experiment, final)
+            structure = feature_shares(experiment, regressed)
         except Exception as exc:
             notes.append(f"the residuals could not be regressed on the features: {type(exc).__name__}: {exc}")
     # what "not found" means: the smallest strength of each effect left out that these data would detect
@@ -276,5 +279,5 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
                                   seed=seed, candidates=None if candidates is None else [
                                       c if isinstance(c, str) else c.id for c in candidates]),
                      candidates=pool, seconds=time.perf_counter() - t0, notes=notes, rerun=diagnose,
-                     noise_check=noise_check, structure=structure, suspicions=suspicions,
+                     noise_check=noise_check, structure=structure, structure_of=regressed, suspicions=suspicions,
                      detection_limits=limits)

@@ -269,12 +269,13 @@ def separation_figure(experiment, ranking, pair):
 
 
 def structure_figure(diagnosis, top: int = 3):
-    """The final residuals against the features that carry their structure (best first), with the line
-    of the regression and its share of the residual variance."""
+    """The residuals of the model the structure describes (the final one, or the last without suspicious
+    effects) against the features that carry it (best first), with the line of the regression and its
+    share of the residual variance."""
     shares = diagnosis.structure[:top]
     if not shares:
         return None
-    exp, model = diagnosis.experiment, diagnosis.final
+    exp, model = diagnosis.experiment, diagnosis.structure_model
     feats = exp.features(model.values, list(model.effect_objects))
     factor, unit = display_scale(exp.unit, model.residuals)
     fig = _figure(3.2 * len(shares) + 0.6, 2.8)

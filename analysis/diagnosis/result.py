@@ -87,7 +87,10 @@ class Diagnosis:
     noise_check: Any = None
     """The declared noise level against its model-free estimate (:class:`.whiteness.NoiseCheck`), when declared."""
     structure: list = field(default_factory=list)
-    """When unexplained: the features the final residuals follow, best first (:mod:`.structure`)."""
+    """When unexplained: the features the residuals of :attr:`structure_model` follow, best first
+    (:mod:`.structure`)."""
+    structure_of: Any = None
+    """The model whose residuals :attr:`structure` regresses (None: the final one)."""
     suspicions: list = field(default_factory=list)
     """Checks the final model's effects failed (:class:`.suspicion.Suspicion`): they fit, but look like a
     stand-in for something else; each sets ``unexplained``."""
@@ -103,6 +106,12 @@ class Diagnosis:
     @property
     def final(self) -> ModelFit:
         return self.rungs[-1].model
+
+    @property
+    def structure_model(self) -> ModelFit:
+        """The model :attr:`structure` describes: the final one, or, when its effects look like a stand-in
+        (:attr:`suspicions`), the last rung of the ladder without them (what they absorbed)."""
+        return self.structure_of if self.structure_of is not None else self.final
 
     @property
     def ranking(self) -> Ranking:
@@ -161,6 +170,7 @@ class Diagnosis:
             "notes": list(self.notes),
             "noise_check": self.noise_check.to_dict() if self.noise_check is not None else None,
             "structure": [s.to_dict() for s in self.structure[:5]],
+            "structure_model": self.structure_model.label if self.structure else None,
             "suspicious": [s.to_dict() for s in self.suspicions],
             "detection_limits": {d.effect: d.to_dict() for d in self.detection_limits},
             "generator": MARKER,
@@ -214,7 +224,8 @@ class Diagnosis:
         if self.verdict == "unexplained" and self.suspicions and self.final.consistent:
             return (f"unexplained: the model with {', '.join(self.final.effects)} fits the data (error {self.base.rms:.4g} -> "
                     f"{self.final.rms:.4g} {unit}, noise {self.noise_rms:.4g} {unit}) but look like a stand-in for "
-                    "something no library effect describes: " + "; ".join(s.reason for s in self.suspicions))
+                    "something no library effect describes: " + "; ".join(s.reason for s in self.suspicions)
+                    + self.structure_text())
         if self.verdict == "unexplained":
             extra = f" after adding {', '.join(self.final.effects)}" if self.final.effects else ""
             failed = ", ".join(self.final.whiteness.failed()) or "tests"
@@ -237,6 +248,8 @@ class Diagnosis:
         if not self.structure:
             return ""
         text = "; " + structure_text(self.structure, unit=self.experiment.unit)
+        if self.structure_model is not self.final:
+            text = text.replace("the remaining error", f"without them, the error (of the model {self.structure_model.label})", 1)
         top = self.structure[0].feature
         same = [e.id for e in self.candidates if e.signature == top]
         if same:

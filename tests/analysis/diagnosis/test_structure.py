@@ -107,3 +107,20 @@ def test_shares_of_a_known_structure_and_of_noise():
     assert shares["x"].share == pytest.approx(0.69, abs=0.1) and shares["u"].share < shares["x"].share
     clean = two(seed=4, sigma=0.1)
     assert all(s.share < 0.1 for s in feature_shares(clean, evaluate_model(clean, [])))
+
+
+def test_a_head_wind_with_the_whole_library_is_pointed_at_speed_through_the_stand_in(tmp_path):
+    """With every library effect a drag crisis absorbs the wind (rms 1.06 ms -> 0.11 ms, noise 0.1 ms) and is
+    flagged (its critical speed pushed to the end of the run's speeds): the structure is then what the
+    suspicious effect absorbed, the residuals of the last model without it, and speed carries it."""
+    d = diagnose(head_wind_case(tmp_path / "wind"))
+    assert d.verdict == "unexplained" and d.unexplained and d.suspicions
+    bad = {s.effect for s in d.suspicions}
+    assert bad & set(d.final.effects)
+    assert d.structure_model is not d.final and not bad & set(d.structure_model.effects)
+    assert d.structure and d.structure[0].feature == "speed" and d.structure[0].share > 0.5
+    text = d.verdict_text()
+    assert "stand-in" in text and f"{d.structure[0].trend} with speed (" in text
+    assert d.to_json()["structure_model"] == d.structure_model.label
+    html = d.report(tmp_path / "r.html").read_text()
+    assert "Where the remaining error lies" in html
