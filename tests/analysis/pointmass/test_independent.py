@@ -148,3 +148,31 @@ def test_written_outside_effects_name_their_truth(tmp_path):
     assert case.experiment == "straight_run"
     with pytest.raises(ValueError, match="unknown effect"):
         effect_truth(run, "ice", 0.1)
+
+
+@pytest.mark.parametrize("name, effect, value", [("straight_run", "snow_patch", 0.3), ("straight_run", "load_friction", 1.3),
+                                                 ("long_traverse", "reynolds_drag", 0.3)])
+def test_the_library_dae_gives_the_same_data_on_the_same_truth(name, effect, value):
+    """The second implementation against the first (analysis.pointmass.hidden_effects: the library's
+    PointMassModel as an index-reduced DAE in Cartesian coordinates on the profile sampled every 0.2 m): the
+    noise-free data of the same truth agree to far below the noise (1e-3 sigma; measured 1e-7)."""
+    from analysis.pointmass import hidden_effects as he
+    from analysis.pointmass.geometry import Profile
+
+    run = RUNS[name]
+    kind = run.kind
+
+    class OnThisProfile(he.RunDesign):
+        def geometry(self, fine):
+            if self.kind == "traverse":
+                return super().geometry(fine)
+            return Profile(*replace(run, table_spacing=0.2 if fine else 2.0).profile_table())
+
+    design = OnThisProfile("plain", kind, run.sigma, {"mu": run.mu, "cda": run.cda, "v0": run.v0},
+                           photocells=run.photocells, slope_deg=run.slope_deg, traverse_deg=run.traverse_deg,
+                           duration=run.duration, rate=run.rate, v_crit=V_CRIT[kind])
+    dae = he.exact_data(effect, value, design)
+    truth = effect_truth(run, effect, value)
+    plain = straight_run_times(run, truth) if kind == "straight_run" else traverse_positions(run, truth)[1]
+    without = straight_run_times(run) if kind == "straight_run" else traverse_positions(run)[1]
+    assert np.max(np.abs(dae - plain)) < 1e-3 * run.sigma < 10.0 * run.sigma < np.max(np.abs(plain - without))
