@@ -176,3 +176,21 @@ def test_the_library_dae_gives_the_same_data_on_the_same_truth(name, effect, val
     plain = straight_run_times(run, truth) if kind == "straight_run" else traverse_positions(run, truth)[1]
     without = straight_run_times(run) if kind == "straight_run" else traverse_positions(run)[1]
     assert np.max(np.abs(dae - plain)) < 1e-3 * run.sigma < 10.0 * run.sigma < np.max(np.abs(plain - without))
+
+
+def test_the_generator_imports_no_model_code():
+    """numpy, scipy and the standard library; of the project only the case writer and the noise kinds."""
+    import ast
+    from pathlib import Path
+
+    import analysis.pointmass.independent as module
+
+    tree = ast.parse(Path(module.__file__).read_text(encoding="utf-8"))
+    names = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            names |= {a.name for a in node.names}
+        elif isinstance(node, ast.ImportFrom):
+            names.add("." * node.level + (node.module or ""))
+    allowed = {"__future__", "math", "dataclasses", "numpy", "scipy.integrate", "..cases", "..diagnosis.benchmark_noise"}
+    assert names <= allowed, names - allowed
