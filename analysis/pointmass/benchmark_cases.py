@@ -124,6 +124,17 @@ def plain_null_points(kinds=("straight_run", "traverse"), per_kind: int = 50, se
             for i in range(per_kind) for kind in kinds for k, nk in enumerate(NOISE_KINDS)]
 
 
+def independent_null_points(per_kind: int = 50, seed: int = 5000) -> list[dict]:
+    """The no-effect cases of the benchmark on the independent generator (:func:`plain_null_points` of both
+    kinds; run them with :func:`run_independent_null_case`)."""
+    return plain_null_points(per_kind=per_kind, seed=seed)
+
+
+def run_independent_null_case(point: dict) -> dict:
+    """One case of :func:`independent_null_points` (:func:`run_plain_null_case`)."""
+    return run_plain_null_case(point)
+
+
 # -- detection limits and two effects at once (the plain ODE) ---------------------------------
 def plain_detection_limit(kind: str, effect: str = "velocity_friction", seed: int = 7000) -> float:
     """The detection limit of ``effect`` that the diagnosis of a no-effect plain ``kind`` case reports."""
