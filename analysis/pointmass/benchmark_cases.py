@@ -259,8 +259,10 @@ def _noise_free_plain(design: str, truth: dict):
 @functools.lru_cache(maxsize=64)
 def independent_calibration(kind: str, effect: str, strength: float, sigma: float) -> tuple[float, float, bool, int]:
     """(value, strength reached, distinguishable, n) of ``effect`` in the plain ``kind``: the first parameter
-    whose noise-free base misfit is ``strength`` x ``sigma`` (a secant in the distance from the null value,
-    capped at :data:`INDEPENDENT_LIMITS`), and benchmark.py's distinguishability at that value."""
+    whose noise-free base misfit is ``strength`` x ``sigma`` (a secant in the distance from the null value
+    through the last two evaluations, the first step proportional; capped at :data:`INDEPENDENT_LIMITS`;
+    the evaluated value nearest the target is kept: the base fit's misfit need not grow linearly), and
+    benchmark.py's distinguishability at that value."""
     from .independent import RUNS, effect_truth
 
     design = INDEPENDENT_RUN[kind]
@@ -268,15 +270,19 @@ def independent_calibration(kind: str, effect: str, strength: float, sigma: floa
     null = INDEPENDENT_NULL.get(effect, 0.0)
     lo, hi = INDEPENDENT_LIMITS[effect]
     target = strength * sigma
-    delta = INDEPENDENT_PROBE[effect]
-    value = null + delta
-    for _ in range(5):
-        value = min(max(null + delta, lo), hi)
+    tried: list[tuple[float, float]] = [(null, 0.0)]          # (value, misfit)
+    value = null + INDEPENDENT_PROBE[effect]
+    for _ in range(6):
+        value = min(max(value, lo), hi)
+        if any(v == value for v, _ in tried):
+            break                                              # at a limit already tried
         m = _noise_free_plain(design, effect_truth(run, effect, value)).fit([]).rms
-        if m <= 0 or abs(m - target) < 0.03 * target:
+        tried.append((value, m))
+        if abs(m - target) < 0.03 * target:
             break
-        delta = (value - null) * target / m
-    value = min(max(null + delta, lo), hi)
+        (v1, m1), (v2, m2) = tried[-2], tried[-1]
+        value = v2 + (target - m2) * (v2 - v1) / (m2 - m1) if m2 != m1 else v2 * 2.0
+    value = min(tried[1:], key=lambda vm: abs(vm[1] - target))[0]
     exp = _noise_free_plain(design, effect_truth(run, effect, value))
     fit = exp.fit([])
     return value, fit.rms / sigma, distinguishable_on(exp, effect, sigma), fit.n
