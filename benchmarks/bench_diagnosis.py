@@ -38,13 +38,14 @@ limit (turn_track penetration, effective_radius and sideslip; velocity_friction 
 run and traverse): how often it is significant, named, anything named; OUT/detection_SEED.json.
 
 ``--two-effects N``: N cases with two hidden effects (penetration and sideslip in one turn track; a
-speed-growing friction and a drag crisis in one 10 s traverse): both found, the stronger first, every
-interval covering the truth; ``--noise-kinds`` (default white): N cases under each of these kinds of
-noise; OUT/two_effects_SEED.json.
+speed-growing friction and a drag crisis in one 10 s traverse, N per noise kind of ``--noise-kinds``,
+e.g. ``--noise-kinds white ar outliers misdeclared``): both found, the stronger first, every
+interval covering the truth; OUT/two_effects_SEED.json.
 
 ``--independent N``: the hidden-effect cases again, from the generators that import no model code
-(every library and outside effect at 3 and 10 x the noise under each kind of noise, N seeds each);
-OUT/independent_SEED.json.
+(:func:`independent_jobs`: turn tracks of closed-form circles, analysis.track.synthetic; straight runs and
+traverses from the plain ODE of Eq. 2.17-2.22, analysis.pointmass.independent), every library and outside
+effect at 3 and 10 x the noise under each kind of noise, N seeds each; OUT/independent_SEED.json.
 
 ``--table FILE ...``: the goal table of docs/diagnosis.md (generator x kind of noise: right top-1, both of
 two, false positives, outside-library flagged, final error / noise) over the records of any of the runs
@@ -83,6 +84,7 @@ def benchmark_jobs(full: bool = True) -> list:
             ("dlt", run_dlt_case, dlt_points(full=full))]
 
 
+# -- the independent generators (no import of the model each kind tests): one entry per kind ---------
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--workers", type=int, default=2, help="local Dask workers (0: in this process)")
@@ -232,7 +234,7 @@ def detection_study(args) -> int:
 def two_effect_study(args) -> int:
     """N cases with two hidden effects per kind."""
     from analysis.diagnosis.benchmark import two_effect_table
-    from analysis.pointmass.benchmark_cases import run_plain_two_case
+    from analysis.pointmass.benchmark_cases import plain_two_points, run_plain_two_case
     from analysis.track.benchmark_cases import run_turn_two_case
 
     t0 = time.perf_counter()
@@ -241,7 +243,8 @@ def two_effect_study(args) -> int:
     if args.only is None or "turn_track" in args.only:
         jobs.append(("turn_track two effects", run_turn_two_case, points))
     if args.only is None or "traverse" in args.only:
-        jobs.append(("traverse two effects", run_plain_two_case, points))
+        jobs.append(("traverse two effects", run_plain_two_case,
+                     plain_two_points(per_kind=args.two_effects, seed=args.seed, noise_kinds=args.noise_kinds)))
     records, failures = _run_jobs(jobs, args)
     print(two_effect_table(records))
     _write(args, "two_effects", records, failures, t0)
@@ -252,10 +255,11 @@ def two_effect_study(args) -> int:
 def independent_jobs(per_cell: int = 1, seed: int = 9000) -> list:
     """(name, point function, points) of the cases made by generators that import no model code of the kind
     they test: every library and outside effect at 3 and 10 x the noise under each kind of noise."""
-    from analysis.track.benchmark_cases import independent_points as turn_points_independent
-    from analysis.track.benchmark_cases import run_independent_case as run_turn_independent
+    from analysis.pointmass import benchmark_cases as pointmass
+    from analysis.track import benchmark_cases as track
 
-    return [("turn_track", run_turn_independent, turn_points_independent(per_cell=per_cell, seed=seed))]
+    return [("turn_track", track.run_independent_case, track.independent_points(per_cell=per_cell, seed=seed)),
+            ("friction", pointmass.run_independent_case, pointmass.independent_points(per_cell=per_cell, seed=seed))]
 
 
 def independent_study(args) -> int:
