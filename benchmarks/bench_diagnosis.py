@@ -25,10 +25,14 @@ fit of the same case measured in the same run; writes every record to OUT/record
 ``--noise-study N``: the false-positive study instead: N no-effect cases per kind of case and of
 noise (white; AR(1) rho 0.6; 3 outliers at 10 sigma; white noise twice the sigma case.toml declares)
 for turn_track (closed-form circles of Howe's r = R cos(edge), Eq. 4.10: analysis.track.synthetic),
-straight_run and traverse (the plain ODE of Eq. 2.17-2.22: analysis.pointmass.independent; neither
+dlt (pinhole cameras with a Brown-Conrady lens: analysis.dlt.independent), straight_run and traverse (the plain ODE of Eq. 2.17-2.22: analysis.pointmass.independent; neither
 generator imports the model it tests), with the rate of named effects and of ``noise_misdeclared``
 per noise kind (the "noise kind" column of docs/diagnosis.md); ``--only`` picks kinds; records
 to OUT/noise_study_SEED.json.
+
+``--independent N``: the hidden-effect cases of the independent generators (dlt: pinhole cameras
+P = K R [I | -C] with a Brown-Conrady lens, analysis.dlt.independent), N seeds per effect, strength
+(3 and 10 x the noise) and kind of noise; the benchmark's figures; OUT/independent_SEED.json.
 
 ``--detection N``: the detection limits ("not found" against "too weak to see"): each effect's limit
 as the diagnosis of a no-effect case reports it, then N cases with the effect at 0.5, 1 and 2 x that
@@ -84,7 +88,11 @@ def main(argv=None) -> int:
     p.add_argument("--detection", type=int, metavar="N", help="the detection-limit study: N cases per effect "
                    "and multiple of its limit")
     p.add_argument("--two-effects", type=int, metavar="N", help="N cases with two hidden effects per kind")
+    p.add_argument("--independent", type=int, metavar="N", help="the hidden-effect cases of the independent "
+                   "generators: N seeds per effect, strength and kind of noise (seed default 9000 unless --seed)")
     args = p.parse_args(argv)
+    if args.independent:
+        return independent_study(args)
     if args.noise_study:
         return noise_study(args)
     if args.detection:
@@ -138,14 +146,19 @@ def noise_study(args) -> int:
     from analysis.pointmass.benchmark_cases import plain_null_points, run_plain_null_case
     from analysis.track.benchmark_cases import run_turn_null_case, turn_null_points
 
-    kinds = [k for k in ("straight_run", "traverse", "turn_track") if args.only is None or k in args.only]
+    kinds = [k for k in ("straight_run", "traverse", "turn_track", "dlt") if args.only is None or k in args.only]
     jobs = []
-    plain = [k for k in kinds if k != "turn_track"]
+    plain = [k for k in kinds if k not in ("turn_track", "dlt")]
     if plain:
         jobs.append((", ".join(plain), run_plain_null_case,
                      plain_null_points(plain, per_kind=args.noise_study, seed=args.seed)))
     if "turn_track" in kinds:
         jobs.append(("turn_track", run_turn_null_case, turn_null_points(per_kind=args.noise_study, seed=args.seed)))
+    if "dlt" in kinds:
+        from analysis.dlt.benchmark_cases import independent_null_points, run_independent_null_case
+
+        jobs.append(("dlt", run_independent_null_case, independent_null_points(per_kind=args.noise_study,
+                                                                               seed=args.seed)))
     t0 = time.perf_counter()
     records, failures = _run_jobs(jobs, args, prefix="noise_")
     print(false_positive_table(records))
@@ -224,6 +237,29 @@ def two_effect_study(args) -> int:
     print(two_effect_table(records))
     _write(args, "two_effects", records, failures, t0)
     return 0
+
+
+# -- the independent generators (--independent N) -----------------------------------------------------
+def independent_jobs(per_cell: int = 1, seed: int = 9000, only=None) -> list:
+    """(name, point function, points) of the hidden-effect cases of each kind's independent generator."""
+    jobs = []
+    if only is None or "dlt" in only:
+        from analysis.dlt.benchmark_cases import independent_points, run_independent_case
+
+        jobs.append(("dlt independent", run_independent_case, independent_points(per_cell=per_cell, seed=seed)))
+    return jobs
+
+
+def independent_study(args) -> int:
+    """The benchmark's figures on the cases of the independent generators."""
+    seed = 9000 if args.seed == 5000 else args.seed
+    args.seed = seed
+    t0 = time.perf_counter()
+    records, failures = _run_jobs(independent_jobs(args.independent, seed, args.only), args)
+    print(format_summary(summarize(records)))
+    _write(args, "independent", records, failures, t0)
+    return 0
+# -- end of the independent generators ------------------------------------------------------------------
 
 
 def series_table(records) -> None:

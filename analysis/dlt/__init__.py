@@ -12,23 +12,57 @@ Batched building blocks: :func:`calibrate_batch` (module ``calibrate``),
 A whole recording: :class:`Calibrator`, :class:`Reconstructor`, :func:`analyse`
 on :class:`Observations` read by :func:`read_dlt_case` or made by :mod:`.rig`.
 """
-from .linear_calibration import Calibrations
-from .linear_calibration import calibrate as calibrate_batch
-from .calibrator import CalibrationResult, Calibrator, ResidualTable
-from .case_io import DLTCase, read_calibration_table, read_dlt_case, write_calibration_table, write_dlt_case
-from .distortion import RadialDistortion
-from .issues import Issue
-from .model import camera_centre, optical_axis, project
-from .observations import Observations
-from .linear_reconstruction import Reconstruction
-from .linear_reconstruction import reconstruct as reconstruct_batch
-from .reconstructor import ReconstructionResult, Reconstructor
-from .report import DLTReport, analyse
-from .smoothing import ImageSmoothing, ParameterSmoothing, TrajectorySmoothing
-from .splines import SmoothingSpline
+from __future__ import annotations
 
-__all__ = ["CalibrationResult", "Calibrations", "Calibrator", "DLTCase", "DLTReport", "ImageSmoothing",
-           "Issue", "Observations", "ParameterSmoothing", "RadialDistortion", "Reconstruction",
-           "ReconstructionResult", "Reconstructor", "ResidualTable", "SmoothingSpline", "TrajectorySmoothing",
-           "analyse", "calibrate_batch", "camera_centre", "optical_axis", "project", "read_calibration_table",
-           "read_dlt_case", "reconstruct_batch", "write_calibration_table", "write_dlt_case"]
+import importlib
+
+# the names below are imported when first used (PEP 562), so that a module of this package that
+# needs none of the model code (:mod:`.independent`, the independent benchmark generator) can be
+# imported without it
+_EXPORTS = {
+    "Calibrations": (".linear_calibration", "Calibrations"),
+    "calibrate_batch": (".linear_calibration", "calibrate"),
+    "CalibrationResult": (".calibrator", "CalibrationResult"),
+    "Calibrator": (".calibrator", "Calibrator"),
+    "ResidualTable": (".calibrator", "ResidualTable"),
+    "DLTCase": (".case_io", "DLTCase"),
+    "read_calibration_table": (".case_io", "read_calibration_table"),
+    "read_dlt_case": (".case_io", "read_dlt_case"),
+    "write_calibration_table": (".case_io", "write_calibration_table"),
+    "write_dlt_case": (".case_io", "write_dlt_case"),
+    "RadialDistortion": (".distortion", "RadialDistortion"),
+    "Issue": (".issues", "Issue"),
+    "camera_centre": (".model", "camera_centre"),
+    "optical_axis": (".model", "optical_axis"),
+    "project": (".model", "project"),
+    "Observations": (".observations", "Observations"),
+    "Reconstruction": (".linear_reconstruction", "Reconstruction"),
+    "reconstruct_batch": (".linear_reconstruction", "reconstruct"),
+    "ReconstructionResult": (".reconstructor", "ReconstructionResult"),
+    "Reconstructor": (".reconstructor", "Reconstructor"),
+    "DLTReport": (".report", "DLTReport"),
+    "analyse": (".report", "analyse"),
+    "ImageSmoothing": (".smoothing", "ImageSmoothing"),
+    "ParameterSmoothing": (".smoothing", "ParameterSmoothing"),
+    "TrajectorySmoothing": (".smoothing", "TrajectorySmoothing"),
+    "SmoothingSpline": (".splines", "SmoothingSpline"),
+}
+__all__ = sorted(_EXPORTS)
+
+
+def __getattr__(name: str):
+    if name in _EXPORTS:
+        module, attr = _EXPORTS[name]
+        value = getattr(importlib.import_module(module, __name__), attr)
+        globals()[name] = value
+        return value
+    try:
+        return importlib.import_module(f".{name}", __name__)
+    except ModuleNotFoundError as exc:
+        if exc.name != f"{__name__}.{name}":
+            raise
+        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+
+
+def __dir__():
+    return sorted(set(globals()) | set(_EXPORTS))

@@ -2,9 +2,11 @@
 its folder, scored (:mod:`analysis.diagnosis.benchmark`)."""
 from __future__ import annotations
 
+import math
 import time
 
 from ..diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, score_case
+from ..fitting import FitError
 from .hidden_effects import DESIGNS, LIBRARY, base_misfit, noise_free, value_for_strength, write_dlt_hidden_case
 
 
@@ -101,4 +103,167 @@ def strength_series() -> list[dict]:
                     "series": "dt"})
     seed += 1
     pts.append({"effect": "timing_jitter", "value": 0.008, "noise": "white", "design": "standard", "seed": seed})
+    return pts
+
+
+# -- the independent generator (analysis.dlt.independent: pinhole cameras, Brown-Conrady lens) ------------
+INDEPENDENT_LIBRARY = ("lens_distortion", "control_point_error", "camera_sync")
+INDEPENDENT_OUTSIDE = ("tangential", "leaning_post")
+INDEPENDENT_PARAMETER = {"lens_distortion": "k1[cam1]", "control_point_error": "offset_X[{point}]",
+                         "camera_sync": "dt[cam2]"}
+#: first guesses and bounds of the secant of :func:`independent_value_for_strength` (k1 in focal lengths^-2,
+#: offsets and lean in m, dt in s: within one frame interval at 50 fps; p1 = p2)
+INDEPENDENT_PROBES = {"lens_distortion": -0.05, "control_point_error": 0.05, "camera_sync": 0.002,
+                      "tangential": 0.002, "leaning_post": 0.05}
+#: the recording (:data:`.independent.SCENES`) of each effect's cases: lens effects on the wide lens
+INDEPENDENT_DESIGN = {"lens_distortion": "wide", "tangential": "wide"}
+INDEPENDENT_LIMITS = {"lens_distortion": (-0.5, 0.5), "control_point_error": (-2.0, 2.0),
+                      "camera_sync": (-0.019, 0.019), "tangential": (-0.05, 0.05), "leaning_post": (-2.0, 2.0)}
+
+
+def independent_truth(effect: str | None, value: float, point: str | None = None):
+    """The :class:`~analysis.dlt.independent.Truth` of ``effect`` at ``value``: k1 of both lenses; a survey
+    ``value`` m off horizontally (0.8, 0.6) at ``point``; camera 2 ``value`` s late; p1 = p2 = ``value``;
+    ``point`` moving ``value`` m along X over the recording."""
+    from .independent import Truth
+
+    if effect is None:
+        return Truth()
+    return {"lens_distortion": lambda: Truth(k1=value),
+            "control_point_error": lambda: Truth(survey_point=point, survey_offset=(0.8 * value, 0.6 * value, 0.0)),
+            "camera_sync": lambda: Truth(dt=value),
+            "tangential": lambda: Truth(p1=value, p2=value),
+            "leaning_post": lambda: Truth(lean_point=point, lean=value)}[effect]()
+
+
+def independent_misfits(truth, seed: int, *, sigma: float, others: tuple[str, ...] = (),
+                        scene: str = "standard") -> tuple[float, int, dict]:
+    """(rms, n) of the base model fitted to the noise-free independent recording of ``truth`` and
+    {effect: rss / sigma^2} of the base model plus each applicable effect of ``others`` (inf: its fit
+    failed)."""
+    import tempfile
+    from pathlib import Path
+
+    from ..diagnosis.engine import load_experiment
+    from .effects import EFFECTS
+    from .independent import SCENES, write_independent_case
+
+    with tempfile.TemporaryDirectory(prefix="skisnow_bench_") as tmp:
+        exp = load_experiment(write_independent_case(Path(tmp) / "case", SCENES[scene], truth, noise_kind=None,
+                                                     seed=seed))
+        fit = exp.fit([])
+        lam = {}
+        for other in others:
+            e = EFFECTS[other]
+            if e.constrains or exp.applicable(e):
+                continue
+            try:
+                lam[other] = exp.fit([e]).rss / sigma ** 2
+            except FitError:
+                lam[other] = math.inf      # a model that cannot be fitted does not mimic the truth
+    return fit.rms, fit.n, lam
+
+
+def independent_value_for_strength(effect: str, strength: float, *, sigma: float, seed: int,
+                                   point: str | None = None, scene: str = "standard") -> float:
+    """The effect's value whose noise-free base misfit is ``strength`` x ``sigma`` (secant, as
+    :func:`~analysis.dlt.hidden_effects.value_for_strength`), within :data:`INDEPENDENT_LIMITS`."""
+    lo, hi = INDEPENDENT_LIMITS[effect]
+    target = strength * sigma
+    delta = INDEPENDENT_PROBES[effect]
+    for _ in range(5):
+        value = min(max(delta, lo), hi)
+        m, _, _ = independent_misfits(independent_truth(effect, value, point), seed, sigma=sigma, scene=scene)
+        if m <= 0 or abs(m - target) < 0.03 * target:
+            break
+        delta = value * target / m
+    return min(max(delta, lo), hi)
+
+
+def _independent_record(d, *, effect, role, parameter, value, sigma, strength, n, distinguishable, point,
+                        t_setup, t_base, extra=()) -> dict:
+    own = [x for x in d.detection_limits if x.effect == effect and x.parameters] if role == "library" else []
+    return score_case(d, truth_effect=effect, in_library=role != "outside", parameter=parameter, value=value,
+                      sigma=sigma, strength=strength, n=n, distinguishable=distinguishable,
+                      extra={"kind": "dlt", "generator": "independent", "noise_kind": point["noise_kind"],
+                             "design": point.get("design", "standard"), "seed": int(point["seed"]), "setup_seconds": t_setup,
+                             "base_fit_seconds": t_base, "estimated_sigma": d.noise_rms, "true_sigma": sigma,
+                             "role": role, "reported_limit": own[0].parameters[0].limit if own else None,
+                             "suspicious": [s.reason for s in d.suspicions],
+                             "confounded": [list(p) for p in getattr(d, "confounded", None) or []],
+                             **dict(extra)})
+
+
+def run_independent_null_case(point: dict) -> dict:
+    """A no-effect recording of the independent generator under one kind of noise (``noise_kind``);
+    scored as a false positive when an effect is named."""
+    from ..diagnosis.benchmark_noise import check_noise_kind, true_sigma
+    from .independent import SCENES, Truth, write_independent_case
+
+    kind, seed = check_noise_kind(point["noise_kind"]), int(point.get("seed", 0))
+    scene = SCENES[point.get("design", "standard")]
+    sigma = true_sigma(kind, scene.sigma)
+    d, t_base = diagnose_written(lambda folder: write_independent_case(folder, scene, Truth(), noise_kind=kind,
+                                                                       seed=seed))
+    return _independent_record(d, effect=None, role="none", parameter=None, value=0.0, sigma=sigma, strength=0.0,
+                               n=d.base.n, distinguishable=True, point=point, t_setup=0.0, t_base=t_base)
+
+
+def independent_null_points(per_kind: int = 50, seed: int = 5000) -> list[dict]:
+    """``per_kind`` no-effect cases under each kind of noise, the kinds taking turns (a study cut short
+    has as many cases of each), the standard and the wide recording (:data:`.independent.SCENES`) in turn."""
+    from ..diagnosis.benchmark_noise import NOISE_KINDS
+
+    return [{"noise_kind": nk, "design": ("standard", "wide")[i % 2], "seed": seed + 1000 * k + i}
+            for i in range(per_kind) for k, nk in enumerate(NOISE_KINDS)]
+
+
+def run_independent_case(point: dict) -> dict:
+    """One case of the independent generator: ``effect`` (library or outside), ``strength`` (x the true
+    noise sigma: the rms of the base model on the noise-free recording) or ``value``, ``noise_kind``,
+    ``seed``.  Distinguishable: every other applicable library effect leaves rss >= DETECTABLE sigma^2 on
+    the noise-free recording (an outside effect: every library effect)."""
+    from ..diagnosis.benchmark_noise import check_noise_kind, true_sigma
+    from .effects import EFFECTS
+    from .independent import SCENES, most_seen_point, write_independent_case
+
+    effect, seed = point["effect"], int(point.get("seed", 0))
+    design = point.get("design", INDEPENDENT_DESIGN.get(effect, "standard"))
+    kind = check_noise_kind(point["noise_kind"])
+    role = "library" if effect in INDEPENDENT_LIBRARY else "outside"
+    if role == "outside" and effect not in INDEPENDENT_OUTSIDE:
+        raise ValueError(f"unknown effect '{effect}'; known: {INDEPENDENT_LIBRARY + INDEPENDENT_OUTSIDE}")
+    scene = SCENES[design]
+    sigma = true_sigma(kind, scene.sigma)
+    t0 = time.perf_counter()
+    pid = most_seen_point(scene, seed) if effect in ("control_point_error", "leaning_post") else None
+    value = float(point["value"]) if "value" in point else independent_value_for_strength(
+        effect, float(point["strength"]), sigma=sigma, seed=seed, point=pid, scene=design)
+    truth = independent_truth(effect, value, pid)
+    others = tuple(e for e in EFFECTS if e != effect)
+    rms, n, lam = independent_misfits(truth, seed, sigma=sigma, others=others, scene=design)
+    sep = all(v >= DETECTABLE for v in lam.values())
+    t_setup = time.perf_counter() - t0
+    d, t_base = diagnose_written(lambda folder: write_independent_case(folder, scene, truth, noise_kind=kind,
+                                                                       seed=seed))
+    parameter = INDEPENDENT_PARAMETER.get(effect, "").format(point=pid) or None
+    # the parameter's true value: offset_X is the position from the images minus the survey
+    true = {"control_point_error": -0.8 * value}.get(effect, value)
+    return _independent_record(d, effect=effect, role=role, parameter=parameter, value=true, sigma=sigma,
+                               strength=rms / sigma, n=n, distinguishable=sep, point=point, t_setup=t_setup,
+                               t_base=t_base, extra={"design": design, "requested_strength": point.get("strength"), "value": value,
+                                                     "point": pid, "other_lambda": lam})
+
+
+def independent_points(per_cell: int = 1, seed: int = 9000) -> list[dict]:
+    """Every library effect the generator writes and both outside effects at 3 and 10 x the noise, each
+    under each kind of noise, ``per_cell`` seeds."""
+    from ..diagnosis.benchmark_noise import NOISE_KINDS
+
+    pts = []
+    for effect in INDEPENDENT_LIBRARY + INDEPENDENT_OUTSIDE:
+        for strength in (3.0, 10.0):
+            for nk in NOISE_KINDS:
+                for _ in range(per_cell):
+                    pts.append({"effect": effect, "strength": strength, "noise_kind": nk, "seed": seed + len(pts)})
     return pts

@@ -1,0 +1,87 @@
+"""The independent DLT generator of the diagnosis studies (analysis/dlt/independent.py): its pinhole
+cameras with a Brown-Conrady lens against OpenCV's projectPoints, its imports (no model code of the
+dlt kind), its case files, and two cases diagnosed end to end."""
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from analysis.cases import load_case
+from analysis.dlt import independent as ind
+
+ROOT = Path(__file__).resolve().parents[3]
+
+
+def test_projection_matches_opencv_project_points():
+    cv2 = pytest.importorskip("cv2")
+    scene = ind.SCENES["wide"]
+    cams = ind.cameras(scene, seed=3)
+    ids, XYZ = ind.control_field(scene)
+    lens = (-0.21, 0.04, 0.003, -0.002)       # k1, k2, p1, p2
+    worst = 0.0
+    for cam in cams.values():
+        for f in (0, 17, scene.n_frames - 1):
+            uv, depth = cam.project(np.broadcast_to(XYZ, (scene.n_frames,) + XYZ.shape), lens)
+            R, K = cam.R[f], cam.K[f]
+            rvec, _ = cv2.Rodrigues(R)
+            ref, _ = cv2.projectPoints(XYZ, rvec, -R @ cam.C, K, np.array(lens))
+            front = depth[f] > 0
+            worst = max(worst, float(np.max(np.abs(uv[f][front] - ref[front, 0]))))
+    assert worst < 1e-9
+
+
+def test_imports_no_model_code_of_the_dlt_kind():
+    code = ("import sys, analysis.dlt.independent, json; "
+            "print(json.dumps(sorted(m for m in sys.modules if m.startswith('analysis.dlt'))))")
+    out = subprocess.run([sys.executable, "-c", code], cwd=ROOT, capture_output=True, text=True, check=True,
+                         env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+    assert json.loads(out.stdout) == ["analysis.dlt", "analysis.dlt.independent"]
+
+
+def test_case_files_hold_the_truth_and_the_declared_noise(tmp_path):
+    scene = ind.SCENES["standard"]
+    truth = ind.Truth(survey_point="G13", survey_offset=(0.1, 0.2, 0.0))
+    exact = ind.record(scene, truth, seed=4)
+    folder = ind.write_independent_case(tmp_path / "case", scene, truth, noise_kind="misdeclared", seed=4)
+    case = load_case(folder)
+    assert case.experiment == "dlt" and case.noise["sigma_px"] == scene.sigma
+    im = case.table("images")
+    dx = im["x"] - np.array(exact.images["x"])
+    assert np.std(dx) == pytest.approx(2 * scene.sigma, rel=0.1)          # misdeclared: 2 x the declared sigma
+    control = case.table("control")
+    row = list(control["id"].astype(str)).index("G13")
+    ids, XYZ = ind.control_field(scene)
+    assert control["X"][row] - XYZ[ids.index("G13"), 0] == pytest.approx(0.1)
+    assert "G19" not in set(control["id"].astype(str)) and "G19" in set(im["id"].astype(str))   # a checkpoint
+    # every landmark is seen by both cameras, and no image point lies outside the image
+    assert {"hip", "head"} <= set(im["id"].astype(str))
+    assert np.all((im["x"] > 0) & (im["x"] < scene.width) & (im["y"] > 0) & (im["y"] < scene.height))
+
+
+def test_a_late_camera_sees_the_landmarks_where_they_are_later():
+    scene = ind.SCENES["standard"]
+    a, b = ind.record(scene, ind.Truth(), 2), ind.record(scene, ind.Truth(dt=0.004), 2)
+    cam = np.array(a.images["camera"])
+    hip = (np.array(a.images["id"]) == "hip") & (cam == "cam2")
+    shift = np.linalg.norm(b.positions[hip] - a.positions[hip], axis=1)
+    # the hip rides 0.95 m above the path point: speed = v_x sqrt(1 + y'(x)^2 + tan(slope)^2)
+    k = 2 * np.pi / scene.wavelength
+    x = scene.x0 + scene.speed * np.array(a.images["frame"])[hip] / scene.fps
+    slope = np.tan(np.radians(scene.slope_deg))
+    speed = scene.speed * np.sqrt(1 + (scene.amplitude * k * np.cos(k * (x - scene.x0))) ** 2 + slope ** 2)
+    assert shift == pytest.approx(0.004 * speed, rel=1e-3)
+    ctrl = np.array([i.startswith("G") for i in a.images["id"]])
+    assert np.array_equal(a.positions[ctrl], b.positions[ctrl])
+
+
+def test_strong_lens_distortion_is_named_and_a_null_case_names_nothing():
+    from analysis.dlt.benchmark_cases import run_independent_case, run_independent_null_case
+
+    r = run_independent_case({"effect": "lens_distortion", "value": -0.15, "noise_kind": "white", "seed": 31})
+    assert r["strength"] > 3.0 and r["verdict"] == "lens_distortion" and r["final_rms_sigma"] < 1.2
+    assert r["generator"] == "independent" and r["role"] == "library"
+    n = run_independent_null_case({"noise_kind": "white", "seed": 32})
+    assert n["missing_effect"] is None and n["role"] == "none"
