@@ -166,18 +166,30 @@ def independent_misfits(truth, seed: int, *, sigma: float, others: tuple[str, ..
 
 def independent_value_for_strength(effect: str, strength: float, *, sigma: float, seed: int,
                                    point: str | None = None, scene: str = "standard") -> float:
-    """The effect's value whose noise-free base misfit is ``strength`` x ``sigma`` (secant, as
-    :func:`~analysis.dlt.hidden_effects.value_for_strength`), within :data:`INDEPENDENT_LIMITS`."""
+    """The effect's value whose noise-free base misfit is ``strength`` x ``sigma``, within
+    :data:`INDEPENDENT_LIMITS`: a first step proportional to the misfit (as
+    :func:`~analysis.dlt.hidden_effects.value_for_strength`), then the secant through the last two
+    values on log(misfit) against log(value) (the misfit grows faster than the value where the lens
+    bends the image corners), to 3 %."""
     lo, hi = INDEPENDENT_LIMITS[effect]
     target = strength * sigma
-    delta = INDEPENDENT_PROBES[effect]
-    for _ in range(5):
-        value = min(max(delta, lo), hi)
-        m, _, _ = independent_misfits(independent_truth(effect, value, point), seed, sigma=sigma, scene=scene)
-        if m <= 0 or abs(m - target) < 0.03 * target:
+
+    def misfit(v):
+        return independent_misfits(independent_truth(effect, v, point), seed, sigma=sigma, scene=scene)[0]
+
+    v0 = INDEPENDENT_PROBES[effect]
+    m0 = misfit(v0)
+    v1 = min(max(v0 * target / m0, lo), hi)
+    for _ in range(6):
+        m1 = misfit(v1)
+        if abs(m1 - target) < 0.03 * target or m1 <= 0 or m1 == m0:
             break
-        delta = value * target / m
-    return min(max(delta, lo), hi)
+        slope = math.log(m1 / m0) / math.log(v1 / v0)
+        v0, m0 = v1, m1
+        v1 = min(max(v1 * (target / m1) ** (1.0 / max(slope, 0.2)), lo), hi)
+        if v1 == v0:          # at its limit
+            break
+    return v1
 
 
 def _independent_record(d, *, effect, role, parameter, value, sigma, strength, n, distinguishable, point,
