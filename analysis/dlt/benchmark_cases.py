@@ -137,7 +137,7 @@ def independent_truth(effect: str | None, value: float, point: str | None = None
 
 
 def independent_misfits(truth, seed: int, *, sigma: float, others: tuple[str, ...] = (),
-                        scene: str = "standard") -> tuple[float, int, dict]:
+                        scene=None) -> tuple[float, int, dict]:
     """(rms, n) of the base model fitted to the noise-free independent recording of ``truth`` and
     {effect: rss / sigma^2} of the base model plus each applicable effect of ``others`` (inf: its fit
     failed)."""
@@ -149,8 +149,8 @@ def independent_misfits(truth, seed: int, *, sigma: float, others: tuple[str, ..
     from .independent import SCENES, write_independent_case
 
     with tempfile.TemporaryDirectory(prefix="skisnow_bench_") as tmp:
-        exp = load_experiment(write_independent_case(Path(tmp) / "case", SCENES[scene], truth, noise_kind=None,
-                                                     seed=seed))
+        exp = load_experiment(write_independent_case(Path(tmp) / "case", scene or SCENES["standard"], truth,
+                                                     noise_kind=None, seed=seed))
         fit = exp.fit([])
         lam = {}
         for other in others:
@@ -165,7 +165,7 @@ def independent_misfits(truth, seed: int, *, sigma: float, others: tuple[str, ..
 
 
 def independent_value_for_strength(effect: str, strength: float, *, sigma: float, seed: int,
-                                   point: str | None = None, scene: str = "standard") -> float:
+                                   point: str | None = None, scene=None) -> float:
     """The effect's value whose noise-free base misfit is ``strength`` x ``sigma``, within
     :data:`INDEPENDENT_LIMITS`: a first step proportional to the misfit (as
     :func:`~analysis.dlt.hidden_effects.value_for_strength`), then the secant through the last two
@@ -192,6 +192,17 @@ def independent_value_for_strength(effect: str, strength: float, *, sigma: float
     return v1
 
 
+def _scene(point: dict, design: str):
+    """The recording of a point: its design (:data:`.independent.SCENES`), ``n_frames`` if given."""
+    from dataclasses import replace
+
+    from .independent import SCENES
+
+    if design not in SCENES:
+        raise ValueError(f"unknown design '{design}'; known: {sorted(SCENES)}")
+    return replace(SCENES[design], n_frames=int(point["n_frames"])) if "n_frames" in point else SCENES[design]
+
+
 def _independent_record(d, *, effect, role, parameter, value, sigma, strength, n, distinguishable, point,
                         t_setup, t_base, extra=()) -> dict:
     own = [x for x in d.detection_limits if x.effect == effect and x.parameters] if role == "library" else []
@@ -210,10 +221,10 @@ def run_independent_null_case(point: dict) -> dict:
     """A no-effect recording of the independent generator under one kind of noise (``noise_kind``);
     scored as a false positive when an effect is named."""
     from ..diagnosis.benchmark_noise import check_noise_kind, true_sigma
-    from .independent import SCENES, Truth, write_independent_case
+    from .independent import Truth, write_independent_case
 
     kind, seed = check_noise_kind(point["noise_kind"]), int(point.get("seed", 0))
-    scene = SCENES[point.get("design", "standard")]
+    scene = _scene(point, point.get("design", "standard"))
     sigma = true_sigma(kind, scene.sigma)
     d, t_base = diagnose_written(lambda folder: write_independent_case(folder, scene, Truth(), noise_kind=kind,
                                                                        seed=seed))
@@ -237,23 +248,23 @@ def run_independent_case(point: dict) -> dict:
     the noise-free recording (an outside effect: every library effect)."""
     from ..diagnosis.benchmark_noise import check_noise_kind, true_sigma
     from .effects import EFFECTS
-    from .independent import SCENES, most_seen_point, write_independent_case
+    from .independent import most_seen_point, write_independent_case
 
     effect, seed = point["effect"], int(point.get("seed", 0))
     design = point.get("design", INDEPENDENT_DESIGN.get(effect, "standard"))
+    scene = _scene(point, design)
     kind = check_noise_kind(point["noise_kind"])
     role = "library" if effect in INDEPENDENT_LIBRARY else "outside"
     if role == "outside" and effect not in INDEPENDENT_OUTSIDE:
         raise ValueError(f"unknown effect '{effect}'; known: {INDEPENDENT_LIBRARY + INDEPENDENT_OUTSIDE}")
-    scene = SCENES[design]
     sigma = true_sigma(kind, scene.sigma)
     t0 = time.perf_counter()
     pid = most_seen_point(scene, seed) if effect in ("control_point_error", "leaning_post") else None
     value = float(point["value"]) if "value" in point else independent_value_for_strength(
-        effect, float(point["strength"]), sigma=sigma, seed=seed, point=pid, scene=design)
+        effect, float(point["strength"]), sigma=sigma, seed=seed, point=pid, scene=scene)
     truth = independent_truth(effect, value, pid)
     others = tuple(e for e in EFFECTS if e != effect)
-    rms, n, lam = independent_misfits(truth, seed, sigma=sigma, others=others, scene=design)
+    rms, n, lam = independent_misfits(truth, seed, sigma=sigma, others=others, scene=scene)
     sep = all(v >= DETECTABLE for v in lam.values())
     t_setup = time.perf_counter() - t0
     d, t_base = diagnose_written(lambda folder: write_independent_case(folder, scene, truth, noise_kind=kind,
