@@ -168,28 +168,43 @@ def independent_value_for_strength(effect: str, strength: float, *, sigma: float
                                    point: str | None = None, scene=None) -> float:
     """The effect's value whose noise-free base misfit is ``strength`` x ``sigma``, within
     :data:`INDEPENDENT_LIMITS`: a first step proportional to the misfit (as
-    :func:`~analysis.dlt.hidden_effects.value_for_strength`), then the secant through the last two
-    values on log(misfit) against log(value) (the misfit grows faster than the value where the lens
-    bends the image corners), to 3 %."""
+    :func:`~analysis.dlt.hidden_effects.value_for_strength`), then secants on log(misfit) against
+    log(value) (the misfit grows faster than the value where the lens bends the image corners), kept
+    inside the bracket of values found below and above the target (a geometric bisection when a secant
+    leaves it; a misfit that is not finite counts as above), to 3 %; at its limit when the target lies
+    beyond."""
     lo, hi = INDEPENDENT_LIMITS[effect]
+    sign = 1.0 if INDEPENDENT_PROBES[effect] > 0 else -1.0
+    top = hi if sign > 0 else -lo                       # the largest |value| allowed on the probe's side
     target = strength * sigma
 
-    def misfit(v):
-        return independent_misfits(independent_truth(effect, v, point), seed, sigma=sigma, scene=scene)[0]
+    def misfit(a):
+        m = independent_misfits(independent_truth(effect, sign * a, point), seed, sigma=sigma, scene=scene)[0]
+        return m if math.isfinite(m) else math.inf
 
-    v0 = INDEPENDENT_PROBES[effect]
-    m0 = misfit(v0)
-    v1 = min(max(v0 * target / m0, lo), hi)
-    for _ in range(6):
-        m1 = misfit(v1)
-        if abs(m1 - target) < 0.03 * target or m1 <= 0 or m1 == m0:
-            break
-        slope = math.log(m1 / m0) / math.log(v1 / v0)
-        v0, m0 = v1, m1
-        v1 = min(max(v1 * (target / m1) ** (1.0 / max(slope, 0.2)), lo), hi)
-        if v1 == v0:          # at its limit
-            break
-    return v1
+    below, above = (0.0, 0.0), (math.inf, math.inf)     # (|value|, misfit) bracketing the target
+    a = abs(INDEPENDENT_PROBES[effect])
+    prev = None
+    for _ in range(8):
+        m = misfit(a)
+        if abs(m - target) < 0.03 * target:
+            return sign * a
+        if m < target:
+            below = max(below, (a, m))
+        else:
+            above = min(above, (a, m))
+        if m < target and a >= top:
+            return sign * top
+        if prev is not None and 0 < prev[1] < math.inf and 0 < m < math.inf and prev[0] != a:
+            slope = max(math.log(m / prev[1]) / math.log(a / prev[0]), 0.2)
+            nxt = a * (target / m) ** (1.0 / slope)
+        else:
+            nxt = a * target / m if 0 < m < math.inf else 0.5 * (below[0] + a)
+        if not below[0] < nxt < above[0]:
+            nxt = math.sqrt(below[0] * above[0]) if below[0] > 0 and above[0] < math.inf else \
+                (2.0 * below[0] if above[0] == math.inf else 0.5 * above[0])
+        prev, a = (a, m), min(nxt, top)
+    return sign * a
 
 
 def _scene(point: dict, design: str):
