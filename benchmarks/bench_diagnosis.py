@@ -27,10 +27,14 @@ fit of the same case measured in the same run; writes every record to OUT/record
 ``--noise-study N``: the false-positive study instead: N no-effect cases per kind of case and of
 noise (white; AR(1) rho 0.6; 3 outliers at 10 sigma; white noise twice the sigma case.toml declares)
 for turn_track (closed-form circles of Howe's r = R cos(edge), Eq. 4.10: analysis.track.synthetic),
-straight_run and traverse (the plain ODE of Eq. 2.17-2.22: analysis.pointmass.independent; neither
+dlt (pinhole cameras with a Brown-Conrady lens: analysis.dlt.independent), straight_run and traverse (the plain ODE of Eq. 2.17-2.22: analysis.pointmass.independent; neither
 generator imports the model it tests), with the rate of named effects and of ``noise_misdeclared``
 per noise kind (the "noise kind" column of docs/diagnosis.md); ``--only`` picks kinds; records
 to OUT/noise_study_SEED.json.
+
+``--independent N``: the hidden-effect cases of the independent generators (dlt: pinhole cameras
+P = K R [I | -C] with a Brown-Conrady lens, analysis.dlt.independent), N seeds per effect, strength
+(3 and 10 x the noise) and kind of noise; the benchmark's figures; OUT/independent_SEED.json.
 
 ``--detection N``: the detection limits ("not found" against "too weak to see"): each effect's limit
 as the diagnosis of a no-effect case reports it, then N cases with the effect at 0.5, 1 and 2 x that
@@ -162,14 +166,19 @@ def noise_study(args) -> int:
     from analysis.pointmass.benchmark_cases import plain_null_points, run_plain_null_case
     from analysis.track.benchmark_cases import run_turn_null_case, turn_null_points
 
-    kinds = [k for k in ("straight_run", "traverse", "turn_track") if args.only is None or k in args.only]
+    kinds = [k for k in ("straight_run", "traverse", "turn_track", "dlt") if args.only is None or k in args.only]
     jobs = []
-    plain = [k for k in kinds if k != "turn_track"]
+    plain = [k for k in kinds if k not in ("turn_track", "dlt")]
     if plain:
         jobs.append((", ".join(plain), run_plain_null_case,
                      plain_null_points(plain, per_kind=args.noise_study, seed=args.seed)))
     if "turn_track" in kinds:
         jobs.append(("turn_track", run_turn_null_case, turn_null_points(per_kind=args.noise_study, seed=args.seed)))
+    if "dlt" in kinds:
+        from analysis.dlt.benchmark_cases import independent_null_points, run_independent_null_case
+
+        jobs.append(("dlt", run_independent_null_case, independent_null_points(per_kind=args.noise_study,
+                                                                               seed=args.seed)))
     t0 = time.perf_counter()
     records, failures = _run_jobs(jobs, args, prefix="noise_")
     print(false_positive_table(records))
@@ -255,15 +264,18 @@ def two_effect_study(args) -> int:
 def independent_jobs(per_cell: int = 1, seed: int = 9000) -> list:
     """(name, point function, points) of the cases made by generators that import no model code of the kind
     they test: every library and outside effect at 3 and 10 x the noise under each kind of noise."""
+    from analysis.dlt import benchmark_cases as dlt
     from analysis.pointmass import benchmark_cases as pointmass
     from analysis.track import benchmark_cases as track
 
     return [("turn_track", track.run_independent_case, track.independent_points(per_cell=per_cell, seed=seed)),
-            ("friction", pointmass.run_independent_case, pointmass.independent_points(per_cell=per_cell, seed=seed))]
+            ("friction", pointmass.run_independent_case, pointmass.independent_points(per_cell=per_cell, seed=seed)),
+            ("dlt", dlt.run_independent_case, dlt.independent_points(per_cell=per_cell, seed=seed))]
 
 
 def independent_study(args) -> int:
     """Every library and outside effect at 3 and 10 x the noise, from the independent generators."""
+    args.seed = 9000 if args.seed == 5000 else args.seed      # the independent cells' own default seed
     t0 = time.perf_counter()
     jobs = [(name, function, points) for name, function, points in independent_jobs(args.independent, args.seed)
             if args.only is None or name in args.only

@@ -147,6 +147,19 @@ class SkiLoadExperiment(Experiment):
         return cls(ski, steps, pen, edge_deg=float(case.known["edge_deg"]), sigma=case.noise.get("sigma_e"),
                    elements=elements, title=case.title, source=str(case.folder))
 
+    def split_halves(self):
+        """The ski in front of and behind the binding (x > 0 and x <= 0), each its own experiment with every
+        load step: the snow law and the ski's stiffness scale are the same under both
+        (:mod:`analysis.diagnosis.suspicion`, the ``split`` check)."""
+        parts = []
+        for name, keep in (("front", lambda x: x > 0.0), ("rear", lambda x: x <= 0.0)):
+            pen = {load: (x[keep(x)], e[keep(x)]) for load, (x, e) in self.measured_at.items() if keep(x).sum() >= 3}
+            if len(pen) < 2:
+                return None
+            parts.append(SkiLoadExperiment(self.ski, self.steps, pen, edge_deg=self.edge_deg, sigma=self.sigma,
+                                           elements=self.elements, title=f"{self.title} ({name})", source=self.source))
+        return ("the ski in front of and behind the binding (x > 0 and x <= 0)", *parts)
+
     # -- the model ---------------------------------------------------------------------
     def k_start(self) -> float:
         """k from the heaviest measured step: the load over the integral of the measured
