@@ -2,9 +2,9 @@
 
     python benchmarks/study_independent_ski_load.py [--seeds 3] [--elements 24] [--sigma 5e-5 2e-5]
 
-The data come from the finite-difference beam on snow of tests/exudyn_models/ski_load/beam_on_snow.py
+The data come from the finite-difference beam on snow of exudyn_models/ski_load/independent.py
 (written from the thesis's equations without the project's model code), whose unloading branch is
-curved (p ~ (e - e_p)^1.5) where the library's hypoplastic_snow unloads on a straight line.  The cycle
+curved (p ~ (e - e_p)^m, m = 1.375 at the unloading ratio 4) where the library's hypoplastic_snow unloads on a straight line.  The cycle
 200, 450, 700, 950, 700, 450, 200 N, 14 stations per step, a flat ski.  Expected: hypoplastic_snow,
 and no second effect (the data have no threshold and the ski is as stiff as its table).  Prints per
 case the effects added, the rms ladder against the noise and the stopping decision (minutes per case).
@@ -22,20 +22,19 @@ for _var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_var, "1")
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
-sys.path.insert(0, str(ROOT / "tests" / "exudyn_models" / "ski_load"))
 
 LOADS = (200.0, 450.0, 700.0, 950.0, 700.0, 450.0, 200.0)
 
 
 def run(sigma: float, seed: int, elements: int) -> dict:
-    from beam_on_snow import write_case
-
     from analysis.cases import load_case
     from analysis.diagnosis import diagnose
     from exudyn_models.ski_load.experiment import SkiLoadExperiment
+    from exudyn_models.ski_load.independent import Design, write_case
 
     with tempfile.TemporaryDirectory() as tmp:
-        folder, _, _ = write_case(Path(tmp) / "cycle", loads=LOADS, stations=14, sigma=sigma, seed=seed)
+        folder, _, _, _ = write_case(Path(tmp) / "cycle", effects={"hypoplastic_snow": 4.0},
+                                     design=Design(loads=LOADS, stations=14), sigma=sigma, seed=seed)
         exp = SkiLoadExperiment.from_case(load_case(folder), elements=elements)
         t0 = time.perf_counter()
         d = diagnose(exp)

@@ -1,7 +1,8 @@
-"""An independent ski_load generator: a finite-difference beam on hypoplastic snow.
+"""An independent ski_load generator: a finite-difference beam on snow, for the diagnosis studies.
 
-Written from the thesis's equations alone, without the project's ski, beam, snow or case
-code (numpy only, the case files written by hand in the format of docs/cases.md):
+Written from the thesis's equations alone, without the project's ski, beam, snow or experiment
+code (numpy and scipy only; the case files through analysis.cases.write_case in the format of
+docs/cases.md, the noise from analysis.diagnosis.benchmark_noise):
 
 - the ski is an Euler-Bernoulli beam (Sec. 5.2), (EI w'')'' = f, lying flat (edge angle 0) on
   the snow; its unloaded running surface is camber(x) above a flat surface, w(x) is its
@@ -10,26 +11,53 @@ code (numpy only, the case files written by hand in the format of docs/cases.md)
   the dead load line_density g (Sec. 5.2), the snow's line load 2 half_width p(e) upwards;
 - free ends: the discrete energy 1/2 sum EI_i h (w_{i+1} - 2 w_i + w_{i-1})^2 / h^4 over the
   interior nodes has the free-free beam's natural boundary conditions (no moment, no shear);
-  equilibrium K w = F(w) is solved by Newton's method on 241 nodes;
-- snow (Eq. 5.6 and abstract 6.7): first loading p = k e; the snow keeps its deformation.
-  Unloading from the deepest penetration e_max (pressure p_max = k e_max) follows a *curved*
-  branch down to the permanent set e_p = e_max (1 - 1/ratio):
-  p = p_max ((e - e_p) / (e_max - e_p))^m, m = 1.5, the power law of unloading curves in
-  indentation tests (Oliver and Pharr 1992: m = 1.2 to 1.5).  The library's hypoplastic law
-  unloads on a straight line instead (exudyn_models/snow/hypoplastic.py): the two agree on the
-  permanent set for a linear branch of stiffness ratio k but differ in shape.  Reloading
-  follows the same curve back to e_max, then the virgin line.  Every node keeps its own e_max.
+  equilibrium K w = F(w) is solved by Newton's method (banded) on 241 nodes.
+
+Snow laws (the ``effects`` of :func:`solve_cycle` / :func:`write_case`, name -> value):
+
+- none: Eq. 5.6, p = k e for e > 0;
+- ``nonlinear_snow`` (value a [Pa]): the penetration tests' p = a + b e (abstract 6.5), b = k, the
+  threshold a spread linearly over the first THRESHOLD_RAMP = 1 mm of penetration (the
+  parametrization of the library's effect);
+- ``hypoplastic_snow`` (value: the unloading ratio r >= 1): the snow keeps its deformation
+  (Eq. 5.6's "during unloading the snow remains in its deformed state", abstract 6.7).  Unloading
+  from the deepest penetration e_max (pressure p_max of the first-loading law) follows a *curved*
+  branch down to the permanent set e_p = e_max (1 - 1/r): p = p_max ((e - e_p) / (e_max - e_p))^m
+  with m = 1 + 0.5 e_p / e_max, the power law of unloading curves in indentation tests (Oliver and
+  Pharr 1992: m = 1 for an elastic contact, up to 1.5 for a plastic one; ``exponent`` fixes m instead).  The library's
+  hypoplastic law unloads on a straight line instead: the two agree on the permanent set but
+  differ in shape.  Reloading follows the same curve back to e_max, then the first-loading law.
+  Every node keeps its own e_max;
+- ``power_snow`` (value q >= 0, outside the library): p = k e_ref (e / e_ref)^(1 + q), e_ref = 2 mm,
+  snow that stiffens with depth (q = 1: p = k e_ref (e / e_ref)^2);
+- ``stiffness_scale`` (value s): the real ski's EI and GJ are s times the table's;
+- ``binding_stiffening`` (value f >= 0, outside the library): EI times 1 + f over |x| < 0.25 m (a
+  binding plate stiffening the ski under the boot); the table written is the nominal one.
+
+Checks (tests/exudyn_models/ski_load/test_independent_generator.py): the static equilibrium of
+every step to 1e-6 of the load (here), Hetényi's closed form of a uniform beam on a linear
+foundation under a uniform load over the boot, and the Exudyn ski where both models agree.
 """
 from __future__ import annotations
 
-import math
+from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg import solve_banded
 
-G = 9.806
+from analysis.diagnosis.benchmark_noise import check_noise_kind, series_noise, true_sigma
+
+G = 9.806             # m/s^2
 BOOT_HALF = 0.15      # m (Sec. 5.2)
 NODES = 241
-UNLOADING_EXPONENT = 1.5
+MAX_UNLOADING_EXPONENT = 1.5
+THRESHOLD_RAMP = 1e-3  # m
+E_REF = 2e-3           # m
+BINDING_HALF = 0.25    # m
+LIBRARY = ("nonlinear_snow", "hypoplastic_snow", "stiffness_scale")
+OUTSIDE = ("power_snow", "binding_stiffening")
+NULL_VALUE = {"nonlinear_snow": 0.0, "hypoplastic_snow": 1.0, "stiffness_scale": 1.0, "power_snow": 0.0,
+              "binding_stiffening": 0.0}
 
 
 def ski_table(n: int = 35) -> dict[str, np.ndarray]:
@@ -41,36 +69,124 @@ def ski_table(n: int = 35) -> dict[str, np.ndarray]:
             "GJ": 40.0 + 800.0 * np.exp(-((x - 0.05) / 0.35) ** 2), "line_density": np.full(n, 2.2)}
 
 
-class Snow:
-    """Per-node memory of the curved-unloading law of the module docstring."""
+# -- snow laws: pressure(e) -> (p [Pa], dp/de [Pa/m]) and commit(e) after a converged step ---------
+@dataclass
+class Linear:
+    """p = k e for e > 0 (Eq. 5.6)."""
 
-    def __init__(self, n: int, k: float, ratio: float):
-        self.k, self.ratio = float(k), float(ratio)
-        self.e_max = np.zeros(n)
+    k: float
 
     def pressure(self, e):
-        k, m = self.k, UNLOADING_EXPONENT
-        emax = self.e_max
-        p_max = k * emax
+        return self.k * np.maximum(e, 0.0), np.where(e > 0, self.k, 0.0)
+
+    def commit(self, e):
+        pass
+
+
+@dataclass
+class Threshold:
+    """p = a min(e / ramp, 1) + k e for e > 0 (abstract 6.5 with the threshold spread over ``ramp``)."""
+
+    a: float
+    k: float
+    ramp: float = THRESHOLD_RAMP
+
+    def pressure(self, e):
+        s = np.clip(e / self.ramp, 0.0, 1.0)
+        ds = np.where((e > 0) & (e < self.ramp), 1.0 / self.ramp, 0.0)
+        return (np.where(e > 0, self.a * s + self.k * e, 0.0), np.where(e > 0, self.a * ds + self.k, 0.0))
+
+    def commit(self, e):
+        pass
+
+
+@dataclass
+class Power:
+    """p = k e_ref (e / e_ref)^n for e > 0."""
+
+    k: float
+    n: float
+    e_ref: float = E_REF
+
+    def pressure(self, e):
+        u = np.maximum(e, 0.0) / self.e_ref
+        return self.k * self.e_ref * u ** self.n, np.where(e > 0, self.k * self.n * u ** (self.n - 1.0), 0.0)
+
+    def commit(self, e):
+        pass
+
+
+class CurvedUnloading:
+    """The first-loading law ``virgin`` with the curved unloading branch of the module docstring
+    (per-node memory of the deepest penetration)."""
+
+    def __init__(self, virgin, ratio: float, nodes: int, exponent: float | None = None):
+        if not ratio >= 1.0:
+            raise ValueError(f"the unloading ratio must be >= 1, got {ratio}")
+        self.virgin, self.ratio = virgin, float(ratio)
+        self.exponent = (1.0 + (MAX_UNLOADING_EXPONENT - 1.0) * (1.0 - 1.0 / self.ratio) if exponent is None
+                         else float(exponent))
+        self.e_max = np.zeros(nodes)
+
+    def pressure(self, e):
+        m, emax = self.exponent, self.e_max
+        p_max = self.virgin.pressure(emax)[0]
         e_p = emax * (1.0 - 1.0 / self.ratio)
         span = np.maximum(emax - e_p, 1e-15)
-        virgin = e >= emax
         s = np.clip((e - e_p) / span, 0.0, None)
-        p_u, dp_u = p_max * s ** m, p_max * m * s ** (m - 1) / span
-        p = np.where(virgin, k * np.maximum(e, 0.0), p_u)
-        dp = np.where(virgin, np.where(e > 0, k, 0.0), dp_u)
-        return p, dp
+        p_u, dp_u = p_max * s ** m, np.where(s > 0, p_max * m * s ** (m - 1) / span, 0.0)
+        p_v, dp_v = self.virgin.pressure(e)
+        virgin = e >= emax
+        return np.where(virgin, p_v, p_u), np.where(virgin, dp_v, dp_u)
 
     def commit(self, e):
         self.e_max = np.maximum(self.e_max, e)
 
 
-def solve_cycle(table: dict, loads, *, k: float, ratio: float, stations: np.ndarray, nodes: int = NODES):
-    """Penetration e [m] at ``stations`` after each load Fz [N] in ``loads`` (in order, memory kept)."""
+def snow_law(k: float, effects: dict, nodes: int, exponent: float | None = None):
+    """The snow of base (stiffness k [N/m^3]) and ``effects`` (name -> value); ``exponent``: the
+    unloading branch's m (None: 1 + 0.5 e_p / e_max)."""
+    unknown = set(effects) - set(LIBRARY + OUTSIDE)
+    if unknown:
+        raise ValueError(f"unknown effect(s) {sorted(unknown)}; known: {LIBRARY + OUTSIDE}")
+    if "nonlinear_snow" in effects and "power_snow" in effects:
+        raise ValueError("nonlinear_snow and power_snow are two first-loading laws: give one")
+    if effects.get("nonlinear_snow", 0.0) > 0:
+        law = Threshold(float(effects["nonlinear_snow"]), k)
+    elif effects.get("power_snow", 0.0) > 0:
+        law = Power(k, 1.0 + float(effects["power_snow"]))
+    else:
+        law = Linear(k)
+    if effects.get("hypoplastic_snow", 1.0) > 1.0:
+        law = CurvedUnloading(law, float(effects["hypoplastic_snow"]), nodes, exponent)
+    return law
+
+
+def ei_factor(x: np.ndarray, effects: dict) -> np.ndarray:
+    """The real ski's EI over the table's at the nodes ``x`` [m]."""
+    f = np.full(np.shape(x), float(effects.get("stiffness_scale", 1.0)))
+    return f * np.where(np.abs(x) < BINDING_HALF, 1.0 + float(effects.get("binding_stiffening", 0.0)), 1.0)
+
+
+def _banded(K: np.ndarray, diag: np.ndarray) -> np.ndarray:
+    n = K.shape[0]
+    ab = np.zeros((5, n))
+    for d in range(-2, 3):
+        ab[2 - d, max(d, 0):n + min(d, 0)] = np.diagonal(K, d)
+    ab[2] += diag
+    return ab
+
+
+def solve_cycle(table: dict, loads, *, k: float, effects: dict | None = None, stations: np.ndarray,
+                nodes: int = NODES, exponent: float | None = None) -> list[np.ndarray]:
+    """Penetration e [m] at ``stations`` [m] after each load Fz [N] in ``loads`` (in order, the snow's
+    memory kept) on snow of stiffness ``k`` [N/m^3] with ``effects`` (name -> value, module docstring;
+    ``exponent``: the unloading branch's m, None: 1 + 0.5 e_p / e_max)."""
+    effects = dict(effects or {})
     xs = np.asarray(table["x"], dtype=float)
     x = np.linspace(xs[0], xs[-1], nodes)
     h = x[1] - x[0]
-    EI = np.interp(x, xs, table["EI"])
+    EI = np.interp(x, xs, table["EI"]) * ei_factor(x, effects)
     hw = np.interp(x, xs, table["half_width"])
     camber = np.interp(x, xs, table["camber"])
     rho = np.interp(x, xs, table["line_density"])
@@ -81,26 +197,25 @@ def solve_cycle(table: dict, loads, *, k: float, ratio: float, stations: np.ndar
         D2[i, i:i + 3] = (1.0, -2.0, 1.0)
     D2 /= h * h
     K = D2.T @ (EI[1:-1, None] * h * D2)
-    snow = Snow(nodes, k, ratio)
-    boot = np.abs(x) <= BOOT_HALF + 1e-12
+    snow = snow_law(k, effects, nodes, exponent)
+    # the boot's line load Fz / (2a) on each node's cell [x - h/2, x + h/2] (cut at the ends): its overlap
+    cell_lo, cell_hi = np.maximum(x - 0.5 * h, x[0]), np.minimum(x + 0.5 * h, x[-1])
+    boot = np.clip(np.minimum(cell_hi, BOOT_HALF) - np.maximum(cell_lo, -BOOT_HALF), 0.0, None) / (2 * BOOT_HALF)
+    c = 2.0 * hw * weight
+    reg = 1e-9 * float(np.max(c) * k)
     w = -camber.copy()                       # first guess: the ski pressed flat onto the surface
     out = []
     for Fz in loads:
         f_ext = -(weight * rho * G)
-        f_ext[boot] -= weight[boot] * Fz / (2.0 * BOOT_HALF) * (2 * BOOT_HALF) / weight[boot].sum()
+        f_ext -= Fz * boot
         for it in range(200):
-            e = -(camber + w)
-            p, dp = snow.pressure(e)
-            c = 2.0 * hw * weight
+            p, dp = snow.pressure(-(camber + w))
             R = K @ w - f_ext - c * p
-            Jm = K + np.diag(c * dp) + 1e-9 * np.eye(nodes) * float(np.max(c) * k)
-            dw = -np.linalg.solve(Jm, R)
-            step = 1.0
-            r0 = float(R @ R)
-            while step > 1e-4:          # backtracking: contact edges make Newton overshoot
+            dw = -solve_banded((2, 2), _banded(K, c * dp + reg), R)
+            step, r0 = 1.0, float(R @ R)
+            while True:          # backtracking: contact edges make Newton overshoot
                 wt = w + step * dw
-                pt, _ = snow.pressure(-(camber + wt))
-                Rt = K @ wt - f_ext - c * pt
+                Rt = K @ wt - f_ext - c * snow.pressure(-(camber + wt))[0]
                 if float(Rt @ Rt) < r0 or step < 2e-4:
                     break
                 step *= 0.5
@@ -109,44 +224,110 @@ def solve_cycle(table: dict, loads, *, k: float, ratio: float, stations: np.ndar
                 break
         else:
             raise RuntimeError(f"the beam on snow did not converge at Fz = {Fz} N")
-        force = float(np.sum(c * snow.pressure(-(camber + w))[0]))
+        e = -(camber + w)
+        force = float(np.sum(c * snow.pressure(e)[0]))
         total = Fz + float(np.sum(weight * rho * G))
         if abs(force - total) > 1e-6 * total:
             raise RuntimeError(f"equilibrium not met at Fz = {Fz} N: snow {force:.6g} N, load {total:.6g} N")
-        e = -(camber + w)
         snow.commit(e)
         out.append(np.interp(stations, x, e))
     return out
 
 
-def write_case(folder, *, loads=(300.0, 900.0, 450.0, 150.0), k=1.0e7, ratio=4.0, stations=10,
-               sigma=5e-5, seed=0, noise_sigma=None, stiffness=1.0):
-    """A ski_load case folder (docs/cases.md): the loading-unloading cycle ``loads`` [N] of the ski on
-    the curved-unloading snow, penetration at ``stations`` points per step with white noise ``sigma``
-    (declared in case.toml as ``noise_sigma``, default ``sigma``).  ``stiffness``: the real ski's EI is
-    this factor times the table's (the table written is the nominal one)."""
-    from pathlib import Path
+# -- a design, its base fit and the strength of an effect ------------------------------------------
+@dataclass(frozen=True)
+class Design:
+    """A flat ski's loading-unloading cycle: loads [N], stations per step, true k [N/m^3]."""
 
-    folder = Path(folder)
-    folder.mkdir(parents=True)
-    table = ski_table()
-    x = np.linspace(table["x"][0] + 0.12, table["x"][-1] - 0.12, stations)
-    real = dict(table, EI=stiffness * table["EI"])
-    profiles = solve_cycle(real, loads, k=k, ratio=ratio, stations=x)
+    loads: tuple[float, ...] = (300.0, 900.0, 600.0, 300.0)
+    stations: int = 12
+    k: float = 1.0e7
+    name: str = "fd_cycle"
+
+
+def station_x(table: dict, stations: int) -> np.ndarray:
+    return np.linspace(table["x"][0] + 0.12, table["x"][-1] - 0.12, stations)
+
+
+def noise_free(design: Design, effects: dict | None = None, table: dict | None = None) -> np.ndarray:
+    """The noise-free penetration [m] of ``design``, all steps concatenated."""
+    table = table or ski_table()
+    return np.concatenate(solve_cycle(table, design.loads, k=design.k, effects=effects,
+                                      stations=station_x(table, design.stations)))
+
+
+def base_rms(design: Design, data: np.ndarray, table: dict | None = None) -> float:
+    """rms [m] of this generator's own base model (p = k e, nominal ski, k fitted) against ``data``."""
+    from scipy.optimize import minimize_scalar
+
+    table = table or ski_table()
+    x = station_x(table, design.stations)
+
+    def rss(logk):
+        e = np.concatenate(solve_cycle(table, design.loads, k=float(np.exp(logk)), stations=x))
+        return float(np.sum((data - e) ** 2))
+
+    lk = np.log(design.k)
+    best = minimize_scalar(rss, bracket=(lk - 0.3, lk + 0.3), options={"xtol": 1e-6})
+    return float(np.sqrt(best.fun / data.size))
+
+
+LIMITS = {"nonlinear_snow": (0.0, 4e4), "hypoplastic_snow": (1.0, 8.0), "stiffness_scale": (0.5, 1.0),
+          "power_snow": (0.0, 1.0), "binding_stiffening": (0.0, 9.0)}   # the truth's sensible ranges
+PROBE = {"nonlinear_snow": 5e3, "hypoplastic_snow": 0.2, "stiffness_scale": -0.1, "power_snow": 0.2,
+         "binding_stiffening": 2.0}
+
+
+def value_for_strength(effect: str, strength: float, *, design: Design, sigma: float) -> float:
+    """The effect's value whose noise-free misfit against this generator's base model is about
+    ``strength`` x ``sigma`` (secant steps on the misfit, kept inside LIMITS: a strength beyond them is
+    not reached; the caller measures what is)."""
+    lo, hi = LIMITS[effect]
+    null = NULL_VALUE[effect]
+    target = strength * sigma
+    clip = lambda d: min(max(null + d, lo), hi) - null   # noqa: E731
+    delta = PROBE[effect]
+    for _ in range(4):
+        m = base_rms(design, noise_free(design, {effect: null + delta}))
+        if abs(m - target) < 0.05 * target or (null + delta in (lo, hi) and m < target):
+            break
+        delta = clip(delta * target / max(m, 1e-15))
+    return null + delta
+
+
+# -- a case folder ---------------------------------------------------------------------------------
+def write_case(folder, *, effects: dict | None = None, design: Design = Design(), sigma: float = 5e-5,
+               noise_kind: str = "white", seed: int = 0, table: dict | None = None, title: str | None = None,
+               exponent: float | None = None):
+    """A ski_load case folder (docs/cases.md) of ``design`` with the hidden ``effects`` (name -> value)
+    and noise of ``noise_kind`` (analysis.diagnosis.benchmark_noise; ``sigma`` [m] is the declared
+    one: AR(1) along each load step, outliers and the others over the whole case; ``exponent``: the
+    unloading branch's m, None: 1 + 0.5 e_p / e_max).  Returns (folder,
+    noise-free penetration per step, station x, noise-free penetration concatenated)."""
+    from analysis.cases import write_case as write
+
+    check_noise_kind(noise_kind)
+    table = table or ski_table()
+    x = station_x(table, design.stations)
+    profiles = solve_cycle(table, design.loads, k=design.k, effects=effects, stations=x, exponent=exponent)
     rng = np.random.default_rng(seed)
+    clean = np.concatenate(profiles)
+    if noise_kind == "ar":
+        noise = np.concatenate([series_noise(noise_kind, x.size, sigma, rng)[0] for _ in profiles])
+    else:
+        noise = series_noise(noise_kind, clean.size, sigma, rng)[0]
+    e = clean + noise
     cols = ("x", "half_width", "thickness", "camber", "EI", "GJ", "line_density")
-    rows = zip(*(table[c] for c in cols))
-    (folder / "ski.csv").write_text(",".join(cols) + "\n" + "".join(",".join(f"{v:.9g}" for v in r) + "\n"
-                                                                      for r in rows))
-    (folder / "loads.csv").write_text("load,Fz,Mx,My\n" + "".join(f"{i + 1},{F:.6g},0,0\n"
-                                                                  for i, F in enumerate(loads)))
-    lines = []
-    for i, e in enumerate(profiles):
-        e = e + sigma * rng.standard_normal(e.size)
-        lines += [f"{i + 1},{a:.6f},{b:.9e}\n" for a, b in zip(x, e)]
-    (folder / "penetration.csv").write_text("load,x,e\n" + "".join(lines))
-    (folder / "case.toml").write_text(
-        'experiment = "ski_load"\ntitle = "beam on snow with curved unloading (independent generator)"\n'
-        '[known]\nedge_deg = 0.0\n[data]\nski = "ski.csv"\nloads = "loads.csv"\npenetration = "penetration.csv"\n'
-        f'[noise]\nsigma_e = {noise_sigma or sigma}\n')
-    return folder, profiles, x
+    n = len(design.loads)
+    effects_text = ", ".join(f"{k} = {v:g}" for k, v in (effects or {}).items()) or "none"
+    write(folder, "ski_load",
+          {"ski": {c: [float(v) for v in table[c]] for c in cols},
+           "loads": {"load": list(range(1, n + 1)), "Fz": [float(F) for F in design.loads], "Mx": [0.0] * n,
+                     "My": [0.0] * n},
+           "penetration": {"load": [i + 1 for i in range(n) for _ in x], "x": [float(v) for v in x] * n,
+                           "e": [float(v) for v in e]}},
+          known={"edge_deg": 0.0}, noise={"sigma_e": float(sigma)},
+          title=title or f"beam on snow (finite differences): {effects_text}, {noise_kind} noise",
+          comments=[f"generated by exudyn_models.ski_load.independent (seed {seed}); hidden: {effects_text}; "
+                    f"noise {noise_kind}, true sigma {true_sigma(noise_kind, sigma):g} m"])
+    return folder, profiles, x, clean

@@ -1,6 +1,7 @@
-"""The stopping rule on ski_load data we did not generate with our model (beam_on_snow.py: a
-finite-difference beam on snow whose unloading branch is curved, p ~ (e - e_p)^1.5, where the
-library's hypoplastic_snow unloads on a straight line).
+"""The stopping rule on ski_load data we did not generate with our model
+(exudyn_models/ski_load/independent.py: a finite-difference beam on snow whose unloading branch is
+curved, here p ~ (e - e_p)^1.5, the plastic end of the indentation tests' range, where the library's
+hypoplastic_snow unloads on a straight line).
 
 - The generator is checked against the Exudyn ski where both laws agree (first loading, elastic):
   within the ski's declared mesh error, and closer with more elements, so the two implementations
@@ -19,17 +20,16 @@ from analysis.diagnosis.decision import beyond_model_error, next_step
 from analysis.diagnosis.model_fit import evaluate_model
 from analysis.diagnosis.ranking import rank_effects
 from exudyn_models.ski_load.experiment import HYPOPLASTIC_SNOW, NONLINEAR_SNOW, STIFFNESS_SCALE, SkiLoadExperiment
-
-from beam_on_snow import write_case   # noqa: E402  (this folder, not a package)
+from exudyn_models.ski_load.independent import Design, write_case
 
 LOADS = (300.0, 900.0, 600.0, 300.0)
-SIGMA = 2e-5
+SIGMA = 1e-5
 
 
 @pytest.fixture(scope="module")
 def case(tmp_path_factory):
-    folder, profiles, x = write_case(tmp_path_factory.mktemp("fd") / "cycle", loads=LOADS, stations=12,
-                                     sigma=SIGMA, seed=3)
+    folder, profiles, _, _ = write_case(tmp_path_factory.mktemp("fd") / "cycle", effects={"hypoplastic_snow": 4.0},
+                                        design=Design(loads=LOADS, stations=12), sigma=SIGMA, seed=3, exponent=1.5)
     return folder, profiles
 
 
@@ -70,7 +70,8 @@ def test_a_second_effect_that_only_absorbs_the_unloading_shape_is_refused(case):
 def test_a_real_second_effect_passes_the_rule(tmp_path):
     """The same cycle on a ski 25 % softer than its table (EI x 0.75): after hypoplastic_snow,
     stiffness_scale gains far more than the budget and is added (the rule is not a blanket stop)."""
-    folder, _, _ = write_case(tmp_path / "soft", loads=LOADS, stations=12, sigma=SIGMA, seed=4, stiffness=0.75)
+    folder, _, _, _ = write_case(tmp_path / "soft", effects={"hypoplastic_snow": 4.0, "stiffness_scale": 0.75},
+                                 design=Design(loads=LOADS, stations=12), sigma=SIGMA, seed=4, exponent=1.5)
     exp = SkiLoadExperiment.from_case(load_case(folder), elements=12)
     base = evaluate_model(exp, [])
     current = evaluate_model(exp, [HYPOPLASTIC_SNOW], starts=[{**base.values, "unloading_ratio": 4.0}])
