@@ -87,3 +87,137 @@ def ski_load_points(full: bool = True, elements: int = 24) -> list[dict]:
         pts.append({"effect": effect, "strength": 10.0, "noise": "white", "design": "cycle_edged", "seed": seed,
                     "elements": elements})
     return pts
+
+
+# -- the independent side: cases from the finite-difference beam on snow (independent.py) ---------------------
+# The fitted ski: 24 elements.  On the generator's noise-free null data its base fit leaves 2.2 um rms (12
+# elements: 7.9 um, 8: 14 um; the beam itself converges to 0.6 um at 241 nodes) and the mesh error the engine
+# measures (twice the rms change to 48 elements) is about 3.5 um: both well below the noise of 0.02 mm, whose
+# strength 10 (0.2 mm rms) the effects reach within their physical ranges (stiffness_scale at its 0.5 floor
+# excepted).  A diagnosis of the 4-step cycle costs 3-7 CPU s.
+INDEPENDENT_SIGMA = 2e-5       # m: declared penetration noise
+INDEPENDENT_ELEMENTS = 24
+INDEPENDENT_PARAMETER = {"nonlinear_snow": "a", "hypoplastic_snow": "unloading_ratio",
+                         "stiffness_scale": "stiffness_scale"}
+
+
+def _independent_value(effect: str, strength: float, sigma: float) -> float:
+    from . import independent
+
+    key = (effect, float(strength), float(sigma))
+    if key not in _VALUES:
+        _VALUES[key] = independent.value_for_strength(effect, strength, design=independent.Design(), sigma=sigma)
+    return _VALUES[key]
+
+
+_VALUES: dict = {}
+
+
+def _independent_record(point: dict, effect: str | None, value: float) -> dict:
+    """Write the case (independent.write_case), diagnose it with the fitted ski, score it."""
+    from . import independent
+    from analysis.diagnosis.benchmark_noise import check_noise_kind, true_sigma
+
+    noise_kind = check_noise_kind(point.get("noise_kind", "white"))
+    seed = int(point.get("seed", 0))
+    elements = int(point.get("elements", INDEPENDENT_ELEMENTS))
+    declared = float(point.get("sigma", INDEPENDENT_SIGMA))
+    sigma = true_sigma(noise_kind, declared)
+    design = independent.Design()
+    effects = {effect: value} if effect else {}
+    made = {}
+    t0 = time.perf_counter()
+
+    def write(folder):
+        made["clean"] = independent.write_case(folder, effects=effects, design=design, sigma=declared,
+                                               noise_kind=noise_kind, seed=seed)[3]
+
+    def experiment(folder):
+        made["exp"] = SkiLoadExperiment.from_case(load_case(folder), elements=elements)
+        return made["exp"]
+
+    d, t_base = diagnose_written(write, experiment)
+    exp = made["exp"]
+    t1 = time.perf_counter()
+    # strength and distinguishability on the noise-free data, with the fitted ski
+    clean, pen, i = made["clean"], {}, 0
+    for load in exp.measured_loads:
+        x = exp.measured_at[load][0]
+        pen[load] = (x, clean[i:i + x.size])
+        i += x.size
+    free = SkiLoadExperiment(exp.ski, exp.steps, pen, edge_deg=0.0, elements=elements)
+    strength = free.fit([]).rms / sigma
+    sep = True
+    if effect is not None:
+        for other in EFFECTS:
+            if other == effect or free.applicable(EFFECTS[other]):
+                continue
+            if free.fit([EFFECTS[other]]).rss / sigma ** 2 < DETECTABLE:
+                sep = False
+    setup = time.perf_counter() - t1 + point.get("_calibration_seconds", 0.0)
+    in_library = effect is None or effect in EFFECTS
+    parameter = INDEPENDENT_PARAMETER.get(effect)
+    limit = None
+    if parameter:
+        own = [x for x in d.detection_limits if x.effect == effect and x.parameters]
+        limit = own[0].parameters[0].limit if own else None
+    check = d.noise_check
+    return score_case(d, truth_effect=effect, in_library=in_library, parameter=parameter, value=value, sigma=sigma,
+                      strength=strength, n=exp.data.size, distinguishable=sep,
+                      extra={"kind": "ski_load", "generator": "independent", "noise_kind": noise_kind,
+                             "design": design.name, "seed": seed, "elements": elements, "setup_seconds": setup,
+                             "base_fit_seconds": t_base, "estimated_sigma": d.noise_rms,
+                             "robust_sigma": check.robust if check is not None else None,
+                             "final_noise_sigma": d.final.noise.sigma, "true_sigma": sigma,
+                             "declared_sigma": declared,
+                             "role": "none" if effect is None else ("library" if in_library else "outside"),
+                             "reported_limit": limit, "requested_strength": point.get("strength"),
+                             "suspicious": [s.reason for s in d.suspicions],
+                             "structure": [s.to_dict() for s in d.structure[:3]],
+                             "mesh_error": exp.numerical_error(d.final.values, list(d.final.effect_objects)),
+                             "failed_solves": exp.failed_solves, "wall_seconds": time.perf_counter() - t0})
+
+
+def run_independent_null_case(point: dict) -> dict:
+    """A no-effect case of the finite-difference beam on snow under ``noise_kind`` (white, ar, outliers,
+    misdeclared: analysis.diagnosis.benchmark_noise), ``seed``; a false positive when an effect is named."""
+    return _independent_record(point, None, 0.0)
+
+
+def run_independent_case(point: dict) -> dict:
+    """``effect`` (library: nonlinear_snow, hypoplastic_snow, stiffness_scale; outside: power_snow,
+    binding_stiffening) at ``strength`` x the true noise (calibrated on the generator's own base model) or
+    ``value``, under ``noise_kind``, ``seed``."""
+    from analysis.diagnosis.benchmark_noise import true_sigma
+
+    effect = point["effect"]
+    t0 = time.perf_counter()
+    sigma = true_sigma(point.get("noise_kind", "white"), float(point.get("sigma", INDEPENDENT_SIGMA)))
+    value = float(point["value"]) if "value" in point else _independent_value(effect, float(point["strength"]), sigma)
+    return _independent_record({**point, "_calibration_seconds": time.perf_counter() - t0}, effect, value)
+
+
+def independent_null_points(per_kind: int = 50, seed: int = 5000) -> list[dict]:
+    """``per_kind`` no-effect cases under each noise kind, the kinds taking turns (a study cut short keeps
+    them balanced)."""
+    from analysis.diagnosis.benchmark_noise import NOISE_KINDS
+
+    return [{"noise_kind": kind, "seed": seed + 1000 * k + i} for i in range(per_kind)
+            for k, kind in enumerate(NOISE_KINDS)]
+
+
+def independent_points(per_cell: int = 1, seed: int = 9000) -> list[dict]:
+    """Every library and outside effect of the generator at 3 and 10 x the noise under each noise kind,
+    ``per_cell`` seeds each."""
+    from analysis.diagnosis.benchmark_noise import NOISE_KINDS
+
+    from .independent import LIBRARY, OUTSIDE
+
+    pts = []
+    for effect in LIBRARY + OUTSIDE:
+        for strength in (3.0, 10.0):
+            for kind in NOISE_KINDS:
+                for _ in range(per_cell):
+                    seed += 1
+                    pts.append({"effect": effect, "strength": strength, "noise_kind": kind, "seed": seed})
+    return pts

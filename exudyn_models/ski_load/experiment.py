@@ -41,6 +41,7 @@ from analysis.diagnosis.experiment import Experiment
 from analysis.fitting import Parameter
 
 from ..beam import BootLoad, SkiSystem
+from ..beam.loads import BOOT_HALF_LENGTH
 from ..ski import Ski
 from ..snow import ElasticSnow
 from ..solvers import ConvergenceError, solve_static
@@ -51,6 +52,7 @@ from .effects import (EFFECTS, HYPOPLASTIC_SNOW, NONLINEAR_SNOW, STIFFNESS_SCALE
 MAX_BISECTIONS = 5
 STRIPS = 96                # width strips of laws with memory (0.01 mm from the exact width integral at 20 deg)
 DEFAULT_ELEMENTS = 24
+BINDING_REGION = 2 * BOOT_HALF_LENGTH   # m: the binding and boot region (binding_proximity falls to 1/e there)
 MESH_REFINEMENT = 2        # the mesh error of a fit is measured against this many times the elements
 
 
@@ -286,16 +288,22 @@ class SkiLoadExperiment(Experiment):
         return self._mesh_errors[key]
 
     def features(self, values, effects) -> dict[str, np.ndarray]:
+        """Where and how each penetration was measured (the structure report's candidates,
+        analysis/diagnosis/structure.py): x [m], position along the ski, the distance from the binding
+        |x| [m] and the closeness to it exp(-(x / BINDING_REGION)^2) (a cause under the binding, such as a
+        binding plate, leaves a residual concentrated there), load step, Fz [N], the measured
+        penetration [m] and whether the step unloads."""
         x = np.concatenate([self.measured_at[l][0] for l in self.measured_loads])
         step_of = {s.load: i for i, s in enumerate(self.steps)}
         Fz = {s.load: s.Fz for s in self.steps}
         g = self._groups
-        return {"x": x, "position": (x - self.ski.x_tail) / self.ski.length,
+        return {"x": x, "position": (x - self.ski.x_tail) / self.ski.length, "binding_distance": np.abs(x),
+                "binding_proximity": np.exp(-(x / BINDING_REGION) ** 2),
                 "load_step": np.array([step_of[l] for l in g], dtype=float),
                 "Fz": np.array([Fz[l] for l in g]), "penetration": self.data.copy(),
                 "unloading": np.array([float(self.unloading_flags[l]) for l in g])}
 
-    FEATURE_UNITS = {"x": "m", "position": "-", "load_step": "", "Fz": "N", "penetration": "m", "unloading": ""}
+    FEATURE_UNITS = {"x": "m", "position": "-", "binding_distance": "m", "binding_proximity": "-", "load_step": "", "Fz": "N", "penetration": "m", "unloading": ""}
 
     def simulate(self, values, effects, noise) -> "SkiLoadExperiment":
         e = self.predict(values, effects) + np.asarray(noise, dtype=float)
