@@ -25,7 +25,8 @@ fit of the same case measured in the same run; writes every record to OUT/record
 ``--noise-study N``: the false-positive study instead: N no-effect cases per kind of case and of
 noise (white; AR(1) rho 0.6; 3 outliers at 10 sigma; white noise twice the sigma case.toml declares)
 for turn_track (closed-form circles of Howe's r = R cos(edge), Eq. 4.10: analysis.track.synthetic),
-straight_run and traverse (the plain ODE of Eq. 2.17-2.22: analysis.pointmass.independent; neither
+straight_run and traverse (the plain ODE of Eq. 2.17-2.22: analysis.pointmass.independent) and ski_load
+(a finite-difference beam on snow, Sec. 5.2 and Eq. 5.6: exudyn_models.ski_load.independent; no
 generator imports the model it tests), with the rate of named effects and of ``noise_misdeclared``
 per noise kind (the "noise kind" column of docs/diagnosis.md); ``--only`` picks kinds; records
 to OUT/noise_study_SEED.json.
@@ -69,6 +70,15 @@ def benchmark_jobs(full: bool = True) -> list:
             ("ski_load", run_ski_load_case, ski_load_points(full=full)),
             ("friction", run_friction_case, friction_points(full=full)),
             ("dlt", run_dlt_case, dlt_points(full=full))]
+
+
+# -- the independent generators (to be merged with the other kinds' entries; the --independent mode) --
+def independent_jobs(per_cell: int = 1, seed: int = 9000) -> list:
+    """(name, point function, points) of the hidden-effect cases from the independent generators."""
+    from exudyn_models.ski_load.benchmark_cases import independent_points, run_independent_case
+
+    return [("ski_load", run_independent_case, independent_points(per_cell=per_cell, seed=seed))]
+# -- end of the independent generators' block --
 
 
 def main(argv=None) -> int:
@@ -138,14 +148,19 @@ def noise_study(args) -> int:
     from analysis.pointmass.benchmark_cases import plain_null_points, run_plain_null_case
     from analysis.track.benchmark_cases import run_turn_null_case, turn_null_points
 
-    kinds = [k for k in ("straight_run", "traverse", "turn_track") if args.only is None or k in args.only]
+    kinds = [k for k in ("straight_run", "traverse", "turn_track", "ski_load") if args.only is None or k in args.only]
     jobs = []
-    plain = [k for k in kinds if k != "turn_track"]
+    plain = [k for k in kinds if k not in ("turn_track", "ski_load")]
     if plain:
         jobs.append((", ".join(plain), run_plain_null_case,
                      plain_null_points(plain, per_kind=args.noise_study, seed=args.seed)))
     if "turn_track" in kinds:
         jobs.append(("turn_track", run_turn_null_case, turn_null_points(per_kind=args.noise_study, seed=args.seed)))
+    if "ski_load" in kinds:
+        from exudyn_models.ski_load.benchmark_cases import independent_null_points, run_independent_null_case
+
+        jobs.append(("ski_load", run_independent_null_case,
+                     independent_null_points(per_kind=args.noise_study, seed=args.seed)))
     t0 = time.perf_counter()
     records, failures = _run_jobs(jobs, args, prefix="noise_")
     print(false_positive_table(records))
