@@ -101,12 +101,13 @@ INDEPENDENT_PARAMETER = {"nonlinear_snow": "a", "hypoplastic_snow": "unloading_r
                          "stiffness_scale": "stiffness_scale"}
 
 
-def _independent_value(effect: str, strength: float, sigma: float) -> float:
+def _independent_value(effect: str, strength: float, sigma: float, design: str = "fd_cycle") -> float:
     from . import independent
 
-    key = (effect, float(strength), float(sigma))
+    key = (effect, float(strength), float(sigma), design)
     if key not in _VALUES:
-        _VALUES[key] = independent.value_for_strength(effect, strength, design=independent.Design(), sigma=sigma)
+        _VALUES[key] = independent.value_for_strength(effect, strength, design=independent.DESIGNS[design],
+                                                      sigma=sigma)
     return _VALUES[key]
 
 
@@ -123,7 +124,7 @@ def _independent_record(point: dict, effect: str | None, value: float) -> dict:
     elements = int(point.get("elements", INDEPENDENT_ELEMENTS))
     declared = float(point.get("sigma", INDEPENDENT_SIGMA))
     sigma = true_sigma(noise_kind, declared)
-    design = independent.Design()
+    design = independent.DESIGNS[point.get("design", "fd_cycle")]
     effects = {effect: value} if effect else {}
     made = {}
     t0 = time.perf_counter()
@@ -193,7 +194,8 @@ def run_independent_case(point: dict) -> dict:
     effect = point["effect"]
     t0 = time.perf_counter()
     sigma = true_sigma(point.get("noise_kind", "white"), float(point.get("sigma", INDEPENDENT_SIGMA)))
-    value = float(point["value"]) if "value" in point else _independent_value(effect, float(point["strength"]), sigma)
+    value = (float(point["value"]) if "value" in point else
+             _independent_value(effect, float(point["strength"]), sigma, point.get("design", "fd_cycle")))
     return _independent_record({**point, "_calibration_seconds": time.perf_counter() - t0}, effect, value)
 
 
@@ -208,7 +210,7 @@ def independent_null_points(per_kind: int = 50, seed: int = 5000) -> list[dict]:
 
 def independent_points(per_cell: int = 1, seed: int = 9000) -> list[dict]:
     """Every library and outside effect of the generator at 3 and 10 x the noise under each noise kind,
-    ``per_cell`` seeds each."""
+    ``per_cell`` seeds each; nonlinear_snow on the softer snow of design fd_cycle_soft (independent.DESIGNS)."""
     from analysis.diagnosis.benchmark_noise import NOISE_KINDS
 
     from .independent import LIBRARY, OUTSIDE
@@ -219,5 +221,6 @@ def independent_points(per_cell: int = 1, seed: int = 9000) -> list[dict]:
             for kind in NOISE_KINDS:
                 for _ in range(per_cell):
                     seed += 1
-                    pts.append({"effect": effect, "strength": strength, "noise_kind": kind, "seed": seed})
+                    pts.append({"effect": effect, "strength": strength, "noise_kind": kind, "seed": seed,
+                                "design": "fd_cycle_soft" if effect == "nonlinear_snow" else "fd_cycle"})
     return pts

@@ -11,7 +11,8 @@ docs/cases.md, the noise from analysis.diagnosis.benchmark_noise):
   the dead load line_density g (Sec. 5.2), the snow's line load 2 half_width p(e) upwards;
 - free ends: the discrete energy 1/2 sum EI_i h (w_{i+1} - 2 w_i + w_{i-1})^2 / h^4 over the
   interior nodes has the free-free beam's natural boundary conditions (no moment, no shear);
-  equilibrium K w = F(w) is solved by Newton's method (banded) on 241 nodes.
+  equilibrium K w = F(w) is solved by Newton's method (banded) with an exact line search on the
+  step's convex potential energy, on 241 nodes.
 
 Snow laws (the ``effects`` of :func:`solve_cycle` / :func:`write_case`, name -> value):
 
@@ -177,6 +178,23 @@ def _banded(K: np.ndarray, diag: np.ndarray) -> np.ndarray:
     return ab
 
 
+def _line_search(slope) -> float:
+    """The step t in (0, 1] along a Newton direction: the zero of ``slope(t)``, the derivative of the
+    step's potential energy along it (1/2 w K w - f w + the snow's energy, convex because every law's p(e)
+    rises with e within a step), by bisection when the full step overshoots (contact edges and the
+    threshold's kinks make Newton overshoot)."""
+    if slope(1.0) <= 0.0:
+        return 1.0
+    lo, hi = 0.0, 1.0
+    for _ in range(40):
+        mid = 0.5 * (lo + hi)
+        if slope(mid) > 0.0:
+            hi = mid
+        else:
+            lo = mid
+    return max(lo, 1e-12) if lo > 0 else 0.5 * hi
+
+
 def solve_cycle(table: dict, loads, *, k: float, effects: dict | None = None, stations: np.ndarray,
                 nodes: int = NODES, exponent: float | None = None) -> list[np.ndarray]:
     """Penetration e [m] at ``stations`` [m] after each load Fz [N] in ``loads`` (in order, the snow's
@@ -212,14 +230,9 @@ def solve_cycle(table: dict, loads, *, k: float, effects: dict | None = None, st
             p, dp = snow.pressure(-(camber + w))
             R = K @ w - f_ext - c * p
             dw = -solve_banded((2, 2), _banded(K, c * dp + reg), R)
-            step, r0 = 1.0, float(R @ R)
-            while True:          # backtracking: contact edges make Newton overshoot
-                wt = w + step * dw
-                Rt = K @ wt - f_ext - c * snow.pressure(-(camber + wt))[0]
-                if float(Rt @ Rt) < r0 or step < 2e-4:
-                    break
-                step *= 0.5
-            w = wt
+            step = _line_search(lambda t: float((K @ (w + t * dw) - f_ext
+                                                 - c * snow.pressure(-(camber + w + t * dw))[0]) @ dw))
+            w = w + step * dw
             if np.max(np.abs(step * dw)) < 1e-12:
                 break
         else:
@@ -243,6 +256,12 @@ class Design:
     stations: int = 12
     k: float = 1.0e7
     name: str = "fd_cycle"
+
+
+DESIGNS = {"fd_cycle": Design(),
+           # the thesis's softest snow (Sec. 5.2: k from 5e6 N/m^3): a threshold a shows only where the flat
+           # ski's penetration passes the 1 mm ramp; on k = 1e7 it stays below 1.8 x 0.02 mm at any a
+           "fd_cycle_soft": Design(k=5.0e6, name="fd_cycle_soft")}
 
 
 def station_x(table: dict, stations: int) -> np.ndarray:
@@ -278,21 +297,36 @@ PROBE = {"nonlinear_snow": 5e3, "hypoplastic_snow": 0.2, "stiffness_scale": -0.1
          "binding_stiffening": 2.0}
 
 
-def value_for_strength(effect: str, strength: float, *, design: Design, sigma: float) -> float:
+def value_for_strength(effect: str, strength: float, *, design: Design, sigma: float, grid: int = 8) -> float:
     """The effect's value whose noise-free misfit against this generator's base model is about
-    ``strength`` x ``sigma`` (secant steps on the misfit, kept inside LIMITS: a strength beyond them is
-    not reached; the caller measures what is)."""
+    ``strength`` x ``sigma``: the smallest of ``grid`` values over LIMITS that reaches it, refined by
+    secant steps; the misfit need not grow with the value (a large threshold a lifts the ski into the
+    ramp, where the law is linear again), so where no value reaches it the one of the largest misfit
+    (the caller measures the strength reached)."""
     lo, hi = LIMITS[effect]
     null = NULL_VALUE[effect]
     target = strength * sigma
-    clip = lambda d: min(max(null + d, lo), hi) - null   # noqa: E731
-    delta = PROBE[effect]
-    for _ in range(4):
-        m = base_rms(design, noise_free(design, {effect: null + delta}))
-        if abs(m - target) < 0.05 * target or (null + delta in (lo, hi) and m < target):
-            break
-        delta = clip(delta * target / max(m, 1e-15))
-    return null + delta
+    far = hi if abs(hi - null) >= abs(lo - null) else lo
+    values = [null + (far - null) * (j + 1) / grid for j in range(grid)]
+    misfit = lambda v: base_rms(design, noise_free(design, {effect: v}))   # noqa: E731
+    prev_v, prev_m = null, 0.0
+    best = (0.0, values[0])
+    for v in values:
+        m = misfit(v)
+        best = max(best, (m, v))
+        if m >= target:
+            for _ in range(3):      # secant between the bracketing values
+                mid = prev_v + (v - prev_v) * (target - prev_m) / max(m - prev_m, 1e-300)
+                mm = misfit(mid)
+                if abs(mm - target) < 0.05 * target:
+                    return mid
+                if mm < target:
+                    prev_v, prev_m = mid, mm
+                else:
+                    v, m = mid, mm
+            return mid
+        prev_v, prev_m = v, m
+    return best[1]
 
 
 # -- a case folder ---------------------------------------------------------------------------------
