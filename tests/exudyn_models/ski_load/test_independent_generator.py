@@ -85,3 +85,20 @@ def test_effects_change_the_data_where_they_should(tmp_path):
         want = 5e-5 * (MISDECLARED if kind == "misdeclared" else 1.0)
         assert 0.7 * want < rms < 1.3 * want
         assert case.noise["sigma_e"] == pytest.approx(5e-5)
+
+
+@pytest.mark.parametrize("effect, value", [(None, 0.0), ("hypoplastic_snow", 4.0)])
+def test_the_two_generators_agree_where_their_laws_agree(effect, value):
+    """The 64-element Exudyn ski of synthetic.py and the beam on the same truth (preset ski A, flat, the
+    cycle 200 .. 950 .. 200 N): within a quarter of the independent study's 0.02 mm noise, also through the
+    unloading steps when the beam's branch is the library's straight one (exponent m = 1)."""
+    from exudyn_models.ski import COLUMNS
+    from exudyn_models.ski_load.synthetic import DESIGNS, design_stations, true_penetration
+
+    design = DESIGNS["cycle_flat"]
+    ski, steps, pen = true_penetration(effect, value, design)
+    table = {c: np.asarray(getattr(ski, c), dtype=float) for c in COLUMNS}
+    fd = I.solve_cycle(table, design.loads, k=design.k, effects={effect: value} if effect else {},
+                       stations=design_stations(ski, design), exponent=1.0)
+    d = np.concatenate([pen[s.load][1] - e for s, e in zip(steps, fd)])
+    assert float(np.sqrt(np.mean(d ** 2))) < 0.25 * 2e-5
