@@ -102,3 +102,17 @@ def test_the_two_generators_agree_where_their_laws_agree(effect, value):
                        stations=design_stations(ski, design), exponent=1.0)
     d = np.concatenate([pen[s.load][1] - e for s, e in zip(steps, fd)])
     assert float(np.sqrt(np.mean(d ** 2))) < 0.25 * 2e-5
+
+
+def test_the_independent_points_cover_every_cell():
+    """Every effect of the generator at 3 and 10 x the noise under each noise kind; the null cases' noise
+    kinds take turns (a study cut short stays balanced)."""
+    from analysis.diagnosis.benchmark_noise import NOISE_KINDS
+    from exudyn_models.ski_load.benchmark_cases import independent_null_points, independent_points
+
+    pts = independent_points(per_cell=2)
+    cells = {(p["effect"], p["strength"], p["noise_kind"]) for p in pts}
+    assert len(pts) == 2 * len(cells) == 2 * len(I.LIBRARY + I.OUTSIDE) * 2 * len(NOISE_KINDS)
+    assert len({p["seed"] for p in pts}) == len(pts)
+    null = independent_null_points(per_kind=3)
+    assert [p["noise_kind"] for p in null[:4]] == list(NOISE_KINDS) and len(null) == 12
