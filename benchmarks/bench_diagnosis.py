@@ -27,14 +27,12 @@ fit of the same case measured in the same run; writes every record to OUT/record
 ``--noise-study N``: the false-positive study instead: N no-effect cases per kind of case and of
 noise (white; AR(1) rho 0.6; 3 outliers at 10 sigma; white noise twice the sigma case.toml declares)
 for turn_track (closed-form circles of Howe's r = R cos(edge), Eq. 4.10: analysis.track.synthetic),
-dlt (pinhole cameras with a Brown-Conrady lens: analysis.dlt.independent), straight_run and traverse (the plain ODE of Eq. 2.17-2.22: analysis.pointmass.independent; neither
+dlt (pinhole cameras with a Brown-Conrady lens: analysis.dlt.independent), straight_run and traverse (the
+plain ODE of Eq. 2.17-2.22: analysis.pointmass.independent) and ski_load (a finite-difference beam on
+snow, Sec. 5.2 and Eq. 5.6: exudyn_models.ski_load.independent; no
 generator imports the model it tests), with the rate of named effects and of ``noise_misdeclared``
 per noise kind (the "noise kind" column of docs/diagnosis.md); ``--only`` picks kinds; records
 to OUT/noise_study_SEED.json.
-
-``--independent N``: the hidden-effect cases of the independent generators (dlt: pinhole cameras
-P = K R [I | -C] with a Brown-Conrady lens, analysis.dlt.independent), N seeds per effect, strength
-(3 and 10 x the noise) and kind of noise; the benchmark's figures; OUT/independent_SEED.json.
 
 ``--detection N``: the detection limits ("not found" against "too weak to see"): each effect's limit
 as the diagnosis of a no-effect case reports it, then N cases with the effect at 0.5, 1 and 2 x that
@@ -48,7 +46,9 @@ interval covering the truth; OUT/two_effects_SEED.json.
 
 ``--independent N``: the hidden-effect cases again, from the generators that import no model code
 (:func:`independent_jobs`: turn tracks of closed-form circles, analysis.track.synthetic; straight runs and
-traverses from the plain ODE of Eq. 2.17-2.22, analysis.pointmass.independent), every library and outside
+traverses from the plain ODE of Eq. 2.17-2.22, analysis.pointmass.independent; dlt from pinhole cameras
+P = K R [I | -C] with a Brown-Conrady lens, analysis.dlt.independent; ski_load from a finite-difference
+beam on snow, exudyn_models.ski_load.independent), every library and outside
 effect at 3 and 10 x the noise under each kind of noise, N seeds each; OUT/independent_SEED.json.
 
 ``--table FILE ...``: the goal table of docs/diagnosis.md (generator x kind of noise: right top-1, both of
@@ -88,7 +88,6 @@ def benchmark_jobs(full: bool = True) -> list:
             ("dlt", run_dlt_case, dlt_points(full=full))]
 
 
-# -- the independent generators (no import of the model each kind tests): one entry per kind ---------
 def main(argv=None) -> int:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--workers", type=int, default=2, help="local Dask workers (0: in this process)")
@@ -166,9 +165,9 @@ def noise_study(args) -> int:
     from analysis.pointmass.benchmark_cases import plain_null_points, run_plain_null_case
     from analysis.track.benchmark_cases import run_turn_null_case, turn_null_points
 
-    kinds = [k for k in ("straight_run", "traverse", "turn_track", "dlt") if args.only is None or k in args.only]
+    kinds = [k for k in ("straight_run", "traverse", "turn_track", "dlt", "ski_load") if args.only is None or k in args.only]
     jobs = []
-    plain = [k for k in kinds if k not in ("turn_track", "dlt")]
+    plain = [k for k in kinds if k not in ("turn_track", "dlt", "ski_load")]
     if plain:
         jobs.append((", ".join(plain), run_plain_null_case,
                      plain_null_points(plain, per_kind=args.noise_study, seed=args.seed)))
@@ -179,6 +178,11 @@ def noise_study(args) -> int:
 
         jobs.append(("dlt", run_independent_null_case, independent_null_points(per_kind=args.noise_study,
                                                                                seed=args.seed)))
+    if "ski_load" in kinds:
+        from exudyn_models.ski_load.benchmark_cases import independent_null_points, run_independent_null_case
+
+        jobs.append(("ski_load", run_independent_null_case,
+                     independent_null_points(per_kind=args.noise_study, seed=args.seed)))
     t0 = time.perf_counter()
     records, failures = _run_jobs(jobs, args, prefix="noise_")
     print(false_positive_table(records))
@@ -267,10 +271,12 @@ def independent_jobs(per_cell: int = 1, seed: int = 9000) -> list:
     from analysis.dlt import benchmark_cases as dlt
     from analysis.pointmass import benchmark_cases as pointmass
     from analysis.track import benchmark_cases as track
+    from exudyn_models.ski_load import benchmark_cases as ski_load
 
     return [("turn_track", track.run_independent_case, track.independent_points(per_cell=per_cell, seed=seed)),
             ("friction", pointmass.run_independent_case, pointmass.independent_points(per_cell=per_cell, seed=seed)),
-            ("dlt", dlt.run_independent_case, dlt.independent_points(per_cell=per_cell, seed=seed))]
+            ("dlt", dlt.run_independent_case, dlt.independent_points(per_cell=per_cell, seed=seed)),
+            ("ski_load", ski_load.run_independent_case, ski_load.independent_points(per_cell=per_cell, seed=seed))]
 
 
 def independent_study(args) -> int:
