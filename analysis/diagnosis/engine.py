@@ -200,6 +200,8 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
             say(f"the residuals' white noise is {noise_check.ratio:.2g} x the declared sigma: estimating sigma")
             experiment = experiment.with_sigma(None)
             base = evaluate_model(experiment, [], starts=[base.values], **options)
+            groups = np.asarray(experiment.groups)
+            flagged = np.zeros(groups.size, dtype=bool)
     if outliers:
         flagged = _outliers(experiment, base.residuals, groups, flagged)
         if flagged.any():

@@ -276,6 +276,13 @@ class DLTExperiment(Experiment):
     def base_parameters(self):
         return []
 
+    def with_sigma(self, sigma):
+        """The same recording with noise sigma ``sigma`` [image units]: calibrated anew, since which frames
+        the linear DLT can calibrate depends on the noise level (their error bounds, Eq. 1.3)."""
+        return DLTExperiment(self.obs, sigma_px=sigma, frame_rate=self.frame_rate,
+                             distortion_terms=self.distortion_terms, title=self.title, source=self.source,
+                             issues=self.issues)
+
     def split_halves(self):
         """The first and the second half of the recording (by frame), each its own experiment: a lens, a
         control point's error and the cameras' time offset are the same in both."""
