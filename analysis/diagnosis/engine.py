@@ -191,11 +191,11 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     base = evaluate_model(experiment, [], **options)
     _check_base_misfit(experiment, base)
     noise_check = None
-    if experiment.sigma is not None:
+    if experiment.sigma is not None and getattr(experiment, "ordered", True):
         # a declared noise level that is too low makes every effect look significant: judged first,
         # without a model (the white part of the residuals), and the diagnosis then estimates sigma
         noise_check = check_declared_noise(base.residuals, groups, experiment.sigma, n_parameters=base.n_parameters,
-                                           alpha=alpha, ordered=getattr(experiment, "ordered", True))
+                                           alpha=alpha)
         if noise_check.misdeclared:
             say(f"the residuals' white noise is {noise_check.ratio:.2g} x the declared sigma: estimating sigma")
             experiment = experiment.with_sigma(None)

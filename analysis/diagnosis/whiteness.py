@@ -456,7 +456,7 @@ def above_white_part(r, mask, check: NoiseCheck, alpha: float = 0.01, model_erro
 
 
 def check_declared_noise(r, groups, declared: float, mask=None, n_parameters: float | None = None,
-                         alpha: float = 0.01, ordered: bool = True) -> NoiseCheck:
+                         alpha: float = 0.01) -> NoiseCheck:
     """Is the declared sigma too low?  The white part of the noise estimated without a model
     (:func:`robust_sigma`: smooth model errors hardly change second differences, outliers do not
     move a median) above MISDECLARED_RATIO x the declared sigma says so.  AR(1) noise biases that
@@ -468,24 +468,15 @@ def check_declared_noise(r, groups, declared: float, mask=None, n_parameters: fl
     the variance test against the declared sigma at ``alpha`` (sum r^2 / sigma^2 against chi-square
     with n - k degrees of freedom): on a short series the median of a few second differences
     scatters (22 of them: about 25 %), while residuals whose variance agrees with the declared
-    sigma never call it too low.  Residuals without a natural order (``ordered`` False: a DLT frame's
-    control points) have no second differences: there the estimate is 1.4826 x the median absolute
-    deviation, scaled by sqrt(n / (n - k)) for the base model's k fitted parameters (its residuals are
-    smaller than the noise by about that factor), resting on the n residuals.  Both are judged without
-    the gross errors at the declared sigma
+    sigma never call it too low.  Both are judged without the gross errors at the declared sigma
     (:func:`find_outliers`, MISDECLARED_OUTLIER sigma off their neighbours): three such points among
     24 photocells spoil a third of the second differences and the variance, and would make right
     noise look misdeclared."""
     gross = find_outliers(r, groups, declared, threshold=MISDECLARED_OUTLIER,
                           known=None if mask is None else ~np.asarray(mask, dtype=bool))
     keep = ~gross
-    if ordered:
-        used = sum(max(ix.size - 2, 0) for ix in series(groups, keep))
-        est = robust_sigma(r, groups, keep)
-    else:
-        used = int(keep.sum())
-        k = float(n_parameters or 0.0)
-        est = robust_sigma(r, groups, keep, ordered=False) * math.sqrt(used / max(used - k, 1.0))
+    used = sum(max(ix.size - 2, 0) for ix in series(groups, keep))
+    est = robust_sigma(r, groups, keep)
     bad = bool(used >= MISDECLARED_MIN and math.isfinite(est) and est > MISDECLARED_RATIO * declared)
     p = None
     if n_parameters is not None:
