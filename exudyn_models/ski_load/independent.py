@@ -71,8 +71,15 @@ def ski_table(n: int = 35) -> dict[str, np.ndarray]:
 
 
 # -- snow laws: pressure(e) -> (p [Pa], dp/de [Pa/m]) and commit(e) after a converged step ---------
+class Elastic:
+    """A snow law without memory: nothing to keep after a converged load step."""
+
+    def commit(self, e):
+        pass
+
+
 @dataclass
-class Linear:
+class Linear(Elastic):
     """p = k e for e > 0 (Eq. 5.6)."""
 
     k: float
@@ -80,12 +87,8 @@ class Linear:
     def pressure(self, e):
         return self.k * np.maximum(e, 0.0), np.where(e > 0, self.k, 0.0)
 
-    def commit(self, e):
-        pass
-
-
 @dataclass
-class Threshold:
+class Threshold(Elastic):
     """p = a min(e / ramp, 1) + k e for e > 0 (abstract 6.5 with the threshold spread over ``ramp``)."""
 
     a: float
@@ -97,12 +100,8 @@ class Threshold:
         ds = np.where((e > 0) & (e < self.ramp), 1.0 / self.ramp, 0.0)
         return (np.where(e > 0, self.a * s + self.k * e, 0.0), np.where(e > 0, self.a * ds + self.k, 0.0))
 
-    def commit(self, e):
-        pass
-
-
 @dataclass
-class Power:
+class Power(Elastic):
     """p = k e_ref (e / e_ref)^n for e > 0."""
 
     k: float
@@ -112,10 +111,6 @@ class Power:
     def pressure(self, e):
         u = np.maximum(e, 0.0) / self.e_ref
         return self.k * self.e_ref * u ** self.n, np.where(e > 0, self.k * self.n * u ** (self.n - 1.0), 0.0)
-
-    def commit(self, e):
-        pass
-
 
 class CurvedUnloading:
     """The first-loading law ``virgin`` with the curved unloading branch of the module docstring
