@@ -58,22 +58,34 @@ def _scored(r: Mapping) -> bool:
     return bool(r.get("detectable", True) and r.get("distinguishable", True))
 
 
+def _flagged(r: Mapping) -> bool:
+    return bool(r.get("unexplained")) or r.get("verdict") == "unexplained"
+
+
+def _scored_in(records: Sequence[Mapping], kind: str) -> list[Mapping]:
+    """The records of one role that a goal judges (library and outside cases: detectable, distinguishable)."""
+    return [r for r in records if role(r) == kind and (kind in ("none", "two") or _scored(r))]
+
+
+# the test of each goal on one record of the role it judges
+GOAL_TESTS = {"top1": ("library", lambda r: r.get("first") == r.get("truth")),
+              "false_positives": ("none", lambda r: r.get("missing_effect") is not None),
+              "outside_flagged": ("outside", _flagged)}
+
+
 def cell(records: Sequence[Mapping]) -> dict:
     """The figures of one row: each a (hits, cases) count, and the largest final error / noise."""
-    lib = [r for r in records if role(r) == "library" and _scored(r)]
-    named = [r for r in lib if r.get("verdict") == r.get("truth")]
-    none = [r for r in records if role(r) == "none"]
-    outside = [r for r in records if role(r) == "outside" and _scored(r)]
-    two = [r for r in records if role(r) == "two"]
+    out = {"cases": len(records)}
+    for key, (kind, test) in GOAL_TESTS.items():
+        judged = _scored_in(records, kind)
+        out[key] = (sum(bool(test(r)) for r in judged), len(judged))
+    two = _scored_in(records, "two")
+    out["both_of_two"] = (sum(bool(r["both"]) for r in two), len(two))
+    named = [r for r in _scored_in(records, "library") if r.get("verdict") == r.get("truth")]
     finals = [float(r["final_rms_sigma"]) for r in named]
-    return {"cases": len(records),
-            "top1": (sum(r.get("first") == r.get("truth") for r in lib), len(lib)),
-            "both_of_two": (sum(bool(r["both"]) for r in two), len(two)),
-            "false_positives": (sum(r.get("missing_effect") is not None for r in none), len(none)),
-            "outside_flagged": (sum(bool(r.get("unexplained")) or r.get("verdict") == "unexplained" for r in outside),
-                                len(outside)),
-            "final_within": (sum(f <= RMS_TARGET for f in finals), len(finals)),
-            "final_max": max(finals) if finals else None}
+    out["final_within"] = (sum(f <= RMS_TARGET for f in finals), len(finals))
+    out["final_max"] = max(finals) if finals else None
+    return out
 
 
 def meets(c: Mapping) -> dict[str, bool | None]:
@@ -126,17 +138,16 @@ def goal_table(records: Iterable[Mapping], by_kind: bool = False) -> str:
     return "\n".join(lines)
 
 
+MISS_TEXT = {"top1": lambda r: f"{r.get('truth')} ranked {r.get('first')} first, verdict {r.get('verdict')}",
+             "false_positives": lambda r: f"no effect hidden, {r.get('missing_effect')} named",
+             "outside_flagged": lambda r: f"{r.get('truth')} (outside) not flagged, verdict {r.get('verdict')}"}
+
+
 def misses(records: Iterable[Mapping]) -> list[str]:
     """One line per scored case that misses its goal (for the text under the table)."""
     out = []
     for r in records:
-        rl, what = role(r), None
-        if rl == "library" and _scored(r) and r.get("first") != r.get("truth"):
-            what = f"{r.get('truth')} ranked {r.get('first')} first, verdict {r.get('verdict')}"
-        elif rl == "none" and r.get("missing_effect") is not None:
-            what = f"no effect hidden, {r.get('missing_effect')} named"
-        elif rl == "outside" and _scored(r) and not (r.get("unexplained") or r.get("verdict") == "unexplained"):
-            what = f"{r.get('truth')} (outside) not flagged, verdict {r.get('verdict')}"
-        if what:
-            out.append(f"{r.get('kind')} {generator(r)} {noise_kind(r)} seed {r.get('seed')}: {what}")
+        for key, (kind, test) in GOAL_TESTS.items():
+            if _scored_in([r], kind) and bool(test(r)) == (key == "false_positives"):
+                out.append(f"{r.get('kind')} {generator(r)} {noise_kind(r)} seed {r.get('seed')}: {MISS_TEXT[key](r)}")
     return out
