@@ -70,14 +70,33 @@ class ComponentAdapter:
         return lambda: self.component.get(var.name)
 
     def _setter(self, var: Variable):
-        def set_value(value):
-            try:
-                self.component.set(var.name, value)
-            except ComponentError as exc:
-                self._log_error(str(exc))
-            except Exception as exc:     # never let an exception reach pythonfmu
-                self._log_error(f"setting '{var.name}' failed: {type(exc).__name__}: {exc}")
-        return set_value
+        return lambda value: self._set_value(var.name, value)
+
+    def _set_value(self, name: str, value) -> None:
+        try:
+            self.component.set(name, value)
+        except ComponentError as exc:
+            self._log_error(str(exc))
+        except Exception as exc:     # never let an exception reach pythonfmu
+            self._log_error(f"setting '{name}' failed: {type(exc).__name__}: {exc}")
+
+    # -- the real values' direct path (a master gets and sets them every communication step) --------
+    def _fast_get(self, names: dict, generic, vrs, fallback):
+        """The values of ``vrs`` straight from the component; any problem (a reference that is not of
+        this type, an error) goes the guarded generic way, which logs it."""
+        try:
+            get = self.component.get
+            return [float(get(names[vr])) for vr in vrs]
+        except Exception:
+            return self._safe_get(generic, vrs, fallback)
+
+    def _fast_set(self, names: dict, generic, vrs, values) -> None:
+        try:
+            pairs = [(names[vr], value) for vr, value in zip(vrs, values)]
+        except Exception:
+            return self._safe_set(generic, vrs, values)
+        for name, value in pairs:
+            self._set_value(name, value)
 
     def _safe_get(self, get, vrs, fallback):
         try:

@@ -148,8 +148,9 @@ class Component:
         if len(set(names)) != len(names):
             raise ValueError(f"{self.model_name}: duplicate variable names")
         self.spec = {v.name: v for v in self.variables}
+        # fixed parameters cannot change after initialization, which checks them all
         self._real_settable = tuple(v.name for v in self.variables
-                                    if v.kind == "real" and v.causality in ("input", "parameter"))
+                                    if v.kind == "real" and (v.causality == "input" or v.variability == "tunable"))
         self.values: dict[str, float | int | bool | str] = {v.name: v.start for v in self.variables}
         self.time = 0.0
         self.initialized = False

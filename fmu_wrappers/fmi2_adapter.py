@@ -41,6 +41,14 @@ class Fmi2Adapter(ComponentAdapter, Fmi2Slave):
             if var.causality == "output":
                 kwargs["initial"] = Fmi2Initial.calculated
             self.register_variable(_TYPES[var.kind](var.name, **kwargs), nested=False)
+        self._real_names = {vr: v.name for vr, v in self.vars.items() if isinstance(v, Real)}
+
+    # -- reals: read and written every communication step, straight to the component (adapter.py) --
+    def get_real(self, vrs):
+        return self._fast_get(self._real_names, Fmi2Slave.get_real, vrs, float("nan"))
+
+    def set_real(self, vrs, values):
+        self._fast_set(self._real_names, Fmi2Slave.set_real, vrs, values)
 
     # -- logging ----------------------------------------------------------------------
     def _log_error(self, message: str) -> None:
@@ -70,8 +78,8 @@ class Fmi2Adapter(ComponentAdapter, Fmi2Slave):
         return root
 
 
-# every get/set logs instead of raising (see adapter.py)
+# every other get/set logs instead of raising (see adapter.py)
 guard_value_access(Fmi2Adapter, Fmi2Slave,
-                   getters={"get_real": float("nan"), "get_integer": 0,
-                            "get_boolean": False, "get_string": ""},
-                   setters=("set_real", "set_integer", "set_boolean", "set_string"))
+                   getters={"get_integer": 0, "get_boolean": False, "get_string": ""},
+                   setters=("set_integer", "set_boolean", "set_string"))
+

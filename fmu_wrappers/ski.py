@@ -247,8 +247,9 @@ class SkiComponent(SnowSystemComponent):
 
     def _apply_inputs(self) -> None:
         m, v = self.model, self.values
-        check_knobs([SPEED], v, self.model_name, StepRejected, "tunable parameter")
-        m.set_speed(v["speed"])
+        if v["speed"] != m.speed:            # a tunable parameter: checked when it changes
+            check_knobs([SPEED], v, self.model_name, StepRejected, "tunable parameter")
+            m.set_speed(v["speed"])
         try:
             if m.drive == "loads":
                 m.set_loads(v["binding_force_normal"], v["binding_force_lateral"], v["edging_torque"])

@@ -14,6 +14,8 @@ edging torque is the load -side T n / (2 a) per unit length on ry.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from .flexible_ski import FlexibleSki
@@ -30,11 +32,12 @@ class BindingLoads:
         self.normal = self.lateral = self.edging = 0.0
 
     def set(self, normal: float = 0.0, lateral: float = 0.0, edging: float = 0.0) -> None:
-        values = {"normal": normal, "lateral": lateral, "edging": edging}
-        for name, value in values.items():
-            if not np.isfinite(value):
-                raise ValueError(f"binding load {name} must be finite, got {value!r}")
-        self.normal, self.lateral, self.edging = float(normal), float(lateral), float(edging)
+        normal, lateral, edging = float(normal), float(lateral), float(edging)
+        if not (math.isfinite(normal) and math.isfinite(lateral) and math.isfinite(edging)):
+            name, value = next((n, v) for n, v in (("normal", normal), ("lateral", lateral), ("edging", edging))
+                               if not math.isfinite(v))
+            raise ValueError(f"binding load {name} must be finite, got {value!r}")
+        self.normal, self.lateral, self.edging = normal, lateral, edging
 
     @property
     def active(self) -> bool:

@@ -139,6 +139,8 @@ class DrivenSki(SnowContactSystem):
         if edge_angle * self.side < 0:
             raise ValueError(f"the ski was set up on its {'left' if self.side > 0 else 'right'} edge; "
                              f"edge angle {math.degrees(edge_angle):.3g} deg would load the other one")
+        if float(edge_angle) == self.edge_angle:
+            return                  # the constraints' offsets already hold it (a co-simulation sets it every step)
         self.edge_angle = float(edge_angle)
         self._apply_offsets()
 
@@ -172,13 +174,14 @@ class DrivenSki(SnowContactSystem):
         """Binding position (frame) and velocity [m, m/s], its edge angle [rad]."""
         sd = self.mbs.systemData
         i = self.flex.binding_index
-        q = self.q_ref[i:i + 9] + np.asarray(sd.GetODE2Coordinates())[i:i + 9]
-        v = np.asarray(sd.GetODE2Coordinates_t())[i:i + 9]
-        ry, rz = q[3:6], q[6:9]
-        n = rz / np.linalg.norm(rz)
-        return {"x": q[0], "y": q[1], "z": q[2], "vx": v[0], "vy": v[1], "vz": v[2],
-                "edge_angle": math.atan2(-ry[2], ry[1]), "sink": -float(q[2]), "sink_rate": -float(v[2]),
-                "normal_displacement": -float(q[0:3] @ n), "normal_velocity": -float(v[0:3] @ n)}
+        # the binding node's 9 coordinates as floats (an output read every communication step: no arrays)
+        x, y, z, _, ryy, ryz, rzx, rzy, rzz = (self.q_ref[i:i + 9] + sd.GetODE2Coordinates()[i:i + 9]).tolist()
+        vx, vy, vz = sd.GetODE2Coordinates_t()[i:i + 3].tolist()
+        s = 1.0 / math.sqrt(rzx * rzx + rzy * rzy + rzz * rzz)
+        return {"x": x, "y": y, "z": z, "vx": vx, "vy": vy, "vz": vz,
+                "edge_angle": math.atan2(-ryz, ryy), "sink": -z, "sink_rate": -vz,
+                "normal_displacement": -(x * rzx + y * rzy + z * rzz) * s,
+                "normal_velocity": -(vx * rzx + vy * rzy + vz * rzz) * s}
 
     def binding_reactions(self) -> dict[str, float]:
         """What the binding does to the ski, in the binding's frame (t along the ski, j across

@@ -113,12 +113,20 @@ class FlexibleSki:
 
     @property
     def binding_node(self) -> int:
-        return self.nodes[self.mesh.binding_node]
+        return self.nodes[self._binding_node()]
 
     @property
     def binding_index(self) -> int:
         """First coordinate of the binding node in the ski's own coordinate vector."""
-        return COORDINATES_PER_NODE * self.mesh.binding_node
+        return COORDINATES_PER_NODE * self._binding_node()
+
+    def _binding_node(self) -> int:
+        """The mesh's node at the binding (kept: read at every communication step of the FMUs)."""
+        mesh = self.mesh
+        cached = self.__dict__.get("_binding")
+        if cached is None or cached[0] is not mesh:
+            cached = self.__dict__["_binding"] = (mesh, mesh.binding_node)
+        return cached[1]
 
     # -- maps with global indices -----------------------------------------------------------
     def shifted(self, maps: PointMaps) -> PointMaps:

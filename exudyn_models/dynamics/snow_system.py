@@ -328,10 +328,11 @@ class SnowContactSystem:
         """Radius [m] of the least-squares circle (Eq. 4.13/4.14) through ski k's loaded edge where
         it is in the snow, projected on the snow surface: the radius the ski would carve; inf if
         fewer than 3 stations touch."""
-        q_abs, _ = self.ski_coordinates()
+        # the coordinates alone decide it (read every step: by the frame, by an FMU's output)
+        q = np.asarray(self.mbs.systemData.GetODE2Coordinates())[: self.n_coordinates]
         cache = self.__dict__.setdefault("_edge_radius", {})
         hit = cache.get(k)
-        if hit is not None and np.array_equal(hit[0], q_abs):
+        if hit is not None and bool((hit[0] == q).all()):
             return hit[1]
         x, y, pen = self.loaded_edge(k)
         inside = pen > 0
@@ -341,7 +342,7 @@ class SnowContactSystem:
                 radius = float(fit_circle_algebraic(x[inside], y[inside], intervals=False).radius)
             except CircleFitError:
                 pass
-        cache[k] = (q_abs, radius)
+        cache[k] = (q, radius)
         return radius
 
     # -- hooks of the time integration ------------------------------------------------------------

@@ -7,6 +7,7 @@ Also: a load step settles at the static answer for the new load.
 """
 import math
 
+import exudyn as exu
 import numpy as np
 import pytest
 from dynamics_cases import K_SOFT, driven
@@ -73,3 +74,28 @@ def test_motion_drive_reacts_with_the_load_it_was_settled_with():
     snow = r["A.normal_force"][late] / math.cos(PHI)                 # along the binding's normal
     assert np.mean(r["binding.force_normal"][late]) == pytest.approx(np.mean(snow), rel=0.01)
     assert np.mean(snow) == pytest.approx(700.0, rel=0.05)
+
+
+def test_the_binding_read_offs_are_exudyns_own_node_output_and_an_unchanged_edge_angle_is_not_reapplied():
+    # binding_kinematics reads the binding node's 9 coordinates (an FMU output read every step); the
+    # reference is Exudyn's own node output (position, velocity, slopes) of that node
+    ski = driven(elements=6, friction=0.0, p_ult=0.0, gravity=False)
+    ski.settle(700.0)
+    mbs, node = ski.mbs, ski.flex.binding_node
+    kin = ski.binding_kinematics()
+    p = np.asarray(mbs.GetNodeOutput(node, exu.OutputVariableType.Position))
+    v = np.asarray(mbs.GetNodeOutput(node, exu.OutputVariableType.Velocity))
+    q = np.asarray(mbs.GetNodeParameter(node, "referenceCoordinates")) + np.asarray(
+        mbs.GetNodeOutput(node, exu.OutputVariableType.Coordinates))
+    n = q[6:9] / np.linalg.norm(q[6:9])
+    assert [kin["x"], kin["y"], kin["z"]] == pytest.approx(list(p), abs=1e-15)
+    assert kin["normal_displacement"] == pytest.approx(-float(p @ n), rel=1e-12)
+    assert kin["normal_velocity"] == pytest.approx(-float(v @ n), abs=1e-12)
+    assert kin["edge_angle"] == pytest.approx(math.atan2(-q[5], q[4]), rel=1e-12)
+    offsets = {k: mbs.GetObjectParameter(c, "offset") for k, c in ski.constraints.items()}
+    calls = []
+    ski._apply_offsets = lambda: calls.append(1)
+    ski.set_edge_angle(ski.edge_angle)                              # the same angle: nothing to apply
+    assert not calls and {k: mbs.GetObjectParameter(c, "offset") for k, c in ski.constraints.items()} == offsets
+    ski.set_edge_angle(ski.edge_angle + 0.01)
+    assert calls == [1] and ski.edge_angle == pytest.approx(PHI + 0.01)
