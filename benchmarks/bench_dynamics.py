@@ -4,10 +4,11 @@
    (elastic, k = 6.25e6 N/m^3; and hypoplastic), friction and the snow wall,
    released at 3 m/s on 13 deg: 3 s of simulated time.  Baseline measured in
    the same run (over 0.3 s): Exudyn's full Newton (Jacobian every iteration),
-   relative tolerance 1e-8, time step 1 ms.  Compared: modified Newton with the
-   Jacobian kept over iterations and steps, tolerance 1e-4, steps of 2 and 5 ms.
+   relative tolerance 1e-8, time step 1 ms.
    Compared: modified Newton with the Jacobian kept over iterations and steps,
-   tolerance 1e-4 and 1e-3, steps of 2, 5 and (elastic) 10 ms.
+   tolerance 1e-4 and 1e-3, steps of 2, 5 and (elastic) 10 ms; and the elastic 5 ms run with the
+   snow object's part of the Newton matrix renewed at every update (``snow_jacobian_reuse = 0``,
+   as before; by default it is kept for up to 2 updates in a row, see docs/dynamics.md).
    Printed: real-time factor (simulated s per CPU s of this process: on a
    shared machine the wall time also counts the other jobs), cost per
    simulated second relative to the baseline, Newton iterations and Jacobians
@@ -60,11 +61,14 @@ def sledge(snow):
     return s
 
 
-def run(snow, duration, step, repeat=1, **settings):
-    """Best of ``repeat`` runs (CPU time of this process; the machine is shared); states recorded every 20 ms."""
+def run(snow, duration, step, repeat=1, snow_jacobian_reuse=None, **settings):
+    """Best of ``repeat`` runs (CPU time of this process; the machine is shared); states recorded every 20 ms.
+    ``snow_jacobian_reuse``: the sledge's setting (SnowContactSystem), default its own."""
     best = None
     for _ in range(repeat):
         s = sledge(snow)
+        if snow_jacobian_reuse is not None:
+            s.snow_jacobian_reuse = snow_jacobian_reuse
         cfg = solver_settings(step, **settings)
         t0 = time.process_time()
         r = simulate(s, duration, step, settings=cfg, observe_every=max(1, int(round(0.05 / step))),
@@ -80,7 +84,8 @@ def run(snow, duration, step, repeat=1, **settings):
 def bench_sledge():
     rows = []
     progress("sledge baseline: full Newton, tolerance 1e-8, 1 ms, 0.3 s")
-    base = run(ElasticSnow(6.25e6), 0.3, 1e-3, modified_newton=False, newton_tolerance=1e-8, spectral_radius=0.8)
+    base = run(ElasticSnow(6.25e6), 0.3, 1e-3, snow_jacobian_reuse=0, modified_newton=False, newton_tolerance=1e-8,
+               spectral_radius=0.8)
     rows.append(("elastic, full Newton, tol 1e-8, h = 1 ms (0.3 s)", base))
     for step, tol in ((2e-3, 1e-4), (5e-3, 1e-4), (5e-3, 1e-3), (10e-3, 1e-3)):
         progress(f"sledge elastic, modified Newton, tolerance {tol:g}, h = {step * 1e3:g} ms, 3 s")
@@ -89,11 +94,14 @@ def bench_sledge():
     progress("sledge hypoplastic, h = 5 ms, 3 s")
     rows.append(("hypoplastic, modified Newton, tol 1e-3, h = 5 ms (3 s)",
                  run(HypoplasticSnow(6.25e6), 3.0, 5e-3, newton_tolerance=1e-3)))
+    progress("sledge elastic, tol 1e-3, h = 5 ms, 3 s, the snow's Jacobian renewed with the rest (before)")
+    rows.append(("  the same elastic 5 ms, tol 1e-3, snow Jacobian never kept",
+                 run(ElasticSnow(6.25e6), 3.0, 5e-3, repeat=2, snow_jacobian_reuse=0, newton_tolerance=1e-3)))
     print(f"\nSledge on two skis of {ELEMENTS} ObjectANCFBeam elements, soft snow, released at 3 m/s on 13 deg")
     print(f"{'configuration':58s} {'x real time':>11s} {'cost/baseline':>13s} {'Newton/step':>11s} "
           f"{'Jac/step':>8s} {'heading(3 s)':>12s}")
     for name, row in rows:
-        heading = f"{math.degrees(row['heading']):.3f} deg" if "3 s" in name else ""
+        heading = f"{math.degrees(row['heading']):.3f} deg" if "3 s" in name or "never kept" in name else ""
         print(f"{name:58s} {row['rt']:11.3f} {row['cost'] / base['cost']:13.3f} {row['newton']:11.2f} "
               f"{row['jacobians']:8.3f} {heading:>12s}")
     h2, h5, h5l, h10 = (rows[k][1]["heading"] for k in (1, 2, 3, 4))
@@ -107,6 +115,10 @@ def bench_sledge():
               f"{'met' if row['rt'] >= 3.0 else 'not met'}; heading within 0.2 deg of the 2 ms run "
               f"({abs(math.degrees(heading - h2)):.3f} deg): {'met' if accurate else 'not met'}")
     print(f"target hypoplastic >= 1x real time ({hypo['rt']:.2f}x): {'met' if hypo['rt'] >= 1.0 else 'not met'}")
+    before = rows[6][1]
+    print(f"the snow's part of the Newton matrix kept (elastic, 5 ms, tol 1e-3): {rows[3][1]['rt'] / before['rt']:.3f}x "
+          f"as fast as renewed with the rest ({before['rt']:.3f}x real time), heading "
+          f"{math.degrees(rows[3][1]['heading'] - before['heading']):+.5f} deg")
 
 
 def bench_fmu(steps=300, dt=1e-3, rounds=30):

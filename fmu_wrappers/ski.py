@@ -155,6 +155,9 @@ class SnowSystemComponent(ExudynComponent):
             model = make()
         except (ValueError, SettlingError) as exc:
             raise ComponentError(f"{self.model_name}: {exc}") from None
+        # the snow's part of the Newton matrix is renewed with the rest: the FMU state's exact
+        # continuation (exact_restore) knows only Exudyn's Jacobian
+        model.snow_jacobian_reuse = 0
         self.model = model
         return ExudynSystem(model.SC, model.mbs, solver_settings_for(self.values), {"model": model})
 

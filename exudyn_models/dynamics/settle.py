@@ -94,6 +94,7 @@ def solve_settled(system: SnowContactSystem, guess: np.ndarray, *, tolerance: fl
         from ..foundation import WallState
         system.foundation.wall = WallState.empty(len(system.foundation.maps))
     system.commit(float(sd.GetTime()))
+    system.forget_snow_jacobian()
 
 
 def set_initial_velocities(system: SnowContactSystem, velocities: np.ndarray) -> None:

@@ -81,7 +81,11 @@ def simulate(system: SnowContactSystem, duration: float, step: float, *, spectra
 
     solver = exu.MainSolverImplicitSecondOrder()
     system.step_start = t0
+    system.forget_snow_jacobian()            # a new solver starts with a new Newton matrix, all of it
     system.observers.append(observer)
+    reuse = system.snow_jacobian_reuse
+    if not s.timeIntegration.newton.useModifiedNewton:
+        system.snow_jacobian_reuse = 0       # full Newton: all of the matrix at every iteration
     try:
         if not solver.InitializeSolver(system.mbs, s):
             raise SimulationError(f"Exudyn could not initialize the time integration: {solver.GetErrorString()}")
@@ -94,6 +98,7 @@ def simulate(system: SnowContactSystem, duration: float, step: float, *, spectra
         ok, message = False, f"{type(exc).__name__}: {exudyn_message(exc)}"
     finally:
         system.observers.remove(observer)
+        system.snow_jacobian_reuse = reuse
     t_reached = float(sd.GetTime())
     if not ok:
         raise SimulationError(f"time integration failed at t = {t_reached:.6g} s (step {step:g} s): {message.strip()}")

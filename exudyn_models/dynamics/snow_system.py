@@ -37,6 +37,8 @@ from .flexible_ski import FlexibleSki
 
 #: an edge sliding out of its groove faster than this [m/s] skids (observations, skid flags)
 SKID_SPEED = 0.05
+#: updates of the Newton matrix in a row that may keep the snow object's part (SnowContactSystem)
+SNOW_JACOBIAN_REUSE = 2
 
 
 class SnowContactSystem:
@@ -81,6 +83,10 @@ class SnowContactSystem:
         self.loads: list = []
         self.calls = {"force": 0, "jacobian": 0}
         self.last: dict | None = None
+        #: how many Newton-matrix updates in a row may reuse the snow object's part of the last one
+        #: (same step size): the beams' part is what ages (docs/dynamics.md, Speed); 0 = always new
+        self.snow_jacobian_reuse = SNOW_JACOBIAN_REUSE
+        self._snow_jacobian: dict | None = None
         mass = exu.MatrixContainer()
         mass.SetWithSparseMatrix(np.zeros((0, 3)), self.n_coordinates, self.n_coordinates)
         nodes = [n for s in self.skis for n in s.nodes]
@@ -214,13 +220,28 @@ class SnowContactSystem:
 
     def _jacobian(self, mbs, t, item, q, q_t, f_ode2, f_ode2_t):
         self.calls["jacobian"] += 1
+        kept = self._snow_jacobian
+        # Exudyn calls this once per update of the Newton matrix; keep the last snow part unless the
+        # factors (the step size) changed, it was kept ``snow_jacobian_reuse`` times, or a kept one
+        # did not get Newton to converge within this step (a second update at the same time)
+        if (kept is not None and not self.static_solve and kept["factors"] == (f_ode2, f_ode2_t)
+                and kept["uses"] < self.snow_jacobian_reuse and kept["t"] != t):
+            kept["uses"] += 1
+            kept["t"] = t
+            self.calls["jacobian_kept"] = self.calls.get("jacobian_kept", 0) + 1
+            return kept["matrix"]
         try:
             trip = self.combined_jacobian(self.q_ref + np.asarray(q), np.asarray(q_t), t, -f_ode2, -f_ode2_t)
         except FloatingPointError:
             trip = np.zeros((0, 3))
         mc = exu.MatrixContainer()
         mc.SetWithSparseMatrix(trip, self.n_coordinates, self.n_coordinates, factor=1.0)
+        self._snow_jacobian = {"matrix": mc, "factors": (f_ode2, f_ode2_t), "uses": 0, "t": t}
         return mc
+
+    def forget_snow_jacobian(self) -> None:
+        """The next update of the Newton matrix computes the snow object's part anew."""
+        self._snow_jacobian = None
 
     # -- around every step ----------------------------------------------------------------------
     def _pre_step(self, mbs, t):
@@ -329,10 +350,10 @@ class SnowContactSystem:
         it is in the snow, projected on the snow surface: the radius the ski would carve; inf if
         fewer than 3 stations touch."""
         # the coordinates alone decide it (read every step: by the frame, by an FMU's output)
-        q = np.asarray(self.mbs.systemData.GetODE2Coordinates())[: self.n_coordinates]
+        q = np.asarray(self.mbs.systemData.GetODE2Coordinates())[: self.n_coordinates].tobytes()
         cache = self.__dict__.setdefault("_edge_radius", {})
         hit = cache.get(k)
-        if hit is not None and bool((hit[0] == q).all()):
+        if hit is not None and hit[0] == q:
             return hit[1]
         x, y, pen = self.loaded_edge(k)
         inside = pen > 0

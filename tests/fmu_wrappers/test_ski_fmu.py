@@ -55,6 +55,7 @@ def direct_run(newton_tolerance=1e-4):
     ski = DrivenSki(preset("A"), HypoplasticSnow(6.25e6), speed=10.0, edge_angle=math.radians(20.0),
                     elements=6, friction=CoulombFriction(0.05), guidance=SideGuidance(100e3))
     ski.settle(700.0)
+    ski.snow_jacobian_reuse = 0          # as the FMU: the snow's part renewed with the rest of the matrix
     out = []
 
     def at_communication_point(t):

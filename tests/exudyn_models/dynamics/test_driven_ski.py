@@ -99,3 +99,45 @@ def test_the_binding_read_offs_are_exudyns_own_node_output_and_an_unchanged_edge
     assert not calls and {k: mbs.GetObjectParameter(c, "offset") for k, c in ski.constraints.items()} == offsets
     ski.set_edge_angle(ski.edge_angle + 0.01)
     assert calls == [1] and ski.edge_angle == pytest.approx(PHI + 0.01)
+
+
+def test_the_snow_part_of_the_newton_matrix_is_kept_at_most_twice_in_a_row_never_twice_in_a_step():
+    ski = driven(elements=6, friction=0.05, p_ult=100e3)
+    ski.settle(700.0)
+    q, v = ski.ski_coordinates()
+    n = ski.mbs.systemData.ODE2Size()
+    q_full, v_full = np.zeros(n), np.zeros(n)
+    q_full[: q.size], v_full[: v.size] = q - ski.q_ref, v
+
+    def update(t, f=(-1e-5, -2e-3)):
+        return ski._jacobian(ski.mbs, t, 0, q_full, v_full, *f)
+
+    first = update(0.001)
+    assert update(0.002) is first and update(0.003) is first          # kept twice (the next steps)
+    third = update(0.004)
+    assert third is not first                                         # then computed anew
+    assert update(0.004) is not third                                 # a second update within a step
+    assert update(0.005, f=(-2e-5, -4e-3)) is not update(0.006, f=(-1e-5, -2e-3))   # the factors (step) changed
+    ski.static_solve = True
+    kept = update(0.007)
+    assert update(0.008) is not kept                                  # static solves: always new
+    ski.static_solve = False
+    ski.snow_jacobian_reuse = 0
+    kept = update(0.009)
+    assert update(0.010) is not kept
+
+
+def test_keeping_the_snow_part_of_the_newton_matrix_changes_the_run_only_within_the_newton_tolerance():
+    runs = {}
+    for reuse in (0, 2):
+        ski = driven(elements=6, friction=0.05, p_ult=100e3)
+        ski.settle(700.0)
+        ski.set_loads(800.0)
+        ski.snow_jacobian_reuse = reuse
+        r = simulate(ski, 0.06, 2e-3, observe_every=1)
+        runs[reuse] = (r["binding.normal_displacement"], ski.calls.get("jacobian_kept", 0))
+    (base, kept0), (fast, kept2) = runs[0], runs[2]
+    assert kept0 == 0 and kept2 > 0                                   # it was used
+    # the Newton matrix decides how Newton gets there, not where: the same within simulate's relative
+    # Newton tolerance (1e-4)
+    assert np.allclose(fast, base, rtol=0, atol=1e-4 * np.max(np.abs(base)))
