@@ -80,11 +80,12 @@ class SnowGroove:
     def _slots(self, ti: np.ndarray, tj: np.ndarray) -> np.ndarray:
         """Slots of tiles (ti, tj); 0 (undisturbed snow) where none is stored."""
         a, b = ti - self.t0, tj - self.u0
-        inside = (a >= 0) & (b >= 0) & (a < self.table.shape[0]) & (b < self.table.shape[1])
-        slots = np.zeros(ti.shape, dtype=np.int64)
-        if np.any(inside):
-            slots[inside] = self.table[a[inside], b[inside]]
-        return slots
+        n, m = self.table.shape
+        if n == 0 or m == 0:
+            return np.zeros(ti.shape, dtype=np.int64)
+        ac, bc = np.clip(a, 0, n - 1), np.clip(b, 0, m - 1)
+        found = self.table.take(ac * m + bc)
+        return np.where((ac == a) & (bc == b), found, 0)
 
     def _create(self, ti: np.ndarray, tj: np.ndarray) -> None:
         """Make sure tiles (ti, tj) exist."""
@@ -118,6 +119,9 @@ class SnowGroove:
 
     def _locate(self, i: np.ndarray, j: np.ndarray):
         T = self.tile
+        if T & (T - 1) == 0:                    # a power of two: floor division is a shift
+            b = T.bit_length() - 1
+            return i >> b, j >> b, i & (T - 1), j & (T - 1)
         ti, tj = np.floor_divide(i, T), np.floor_divide(j, T)
         return ti, tj, i - ti * T, j - tj * T
 
@@ -133,11 +137,16 @@ class SnowGroove:
         ii = np.stack([i0, i0 + 1, i0, i0 + 1])
         jj = np.stack([j0, j0, j0 + 1, j0 + 1])
         ti, tj, li, lj = self._locate(ii, jj)
-        slots = self._slots(ti, tj)
-        wts = np.stack([(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy])
+        # one flat gather per field (read in every Newton iteration: the corners' offsets in the store)
+        T = self.tile
+        flat = self.store.reshape(-1)
+        at = (self._slots(ti, tj) * len(self.fields) * T + li) * T + lj
+        gx, hx, gy, hy = 1 - fx, fx, 1 - fy, fy
+        w = (gx * gy, hx * gy, gx * hy, hx * hy)
         out = {}
         for k, f in enumerate(self.fields):
-            out[f] = np.sum(self.store[slots, k, li, lj] * wts, axis=0)
+            v = flat.take(at + k * T * T)
+            out[f] = w[0] * v[0] + w[1] * v[1] + w[2] * v[2] + w[3] * v[3]
         return self._state_type(**out)
 
     def node_state(self, i: np.ndarray, j: np.ndarray) -> Any:
