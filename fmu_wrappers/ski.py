@@ -155,6 +155,9 @@ class SnowSystemComponent(ExudynComponent):
             model = make()
         except (ValueError, SettlingError) as exc:
             raise ComponentError(f"{self.model_name}: {exc}") from None
+        # the snow's part of the Newton matrix is renewed with the rest: the FMU state's exact
+        # continuation (exact_restore) knows only Exudyn's Jacobian
+        model.snow_jacobian_reuse = 0
         self.model = model
         return ExudynSystem(model.SC, model.mbs, solver_settings_for(self.values), {"model": model})
 
@@ -247,8 +250,9 @@ class SkiComponent(SnowSystemComponent):
 
     def _apply_inputs(self) -> None:
         m, v = self.model, self.values
-        check_knobs([SPEED], v, self.model_name, StepRejected, "tunable parameter")
-        m.set_speed(v["speed"])
+        if v["speed"] != m.speed:            # a tunable parameter: checked when it changes
+            check_knobs([SPEED], v, self.model_name, StepRejected, "tunable parameter")
+            m.set_speed(v["speed"])
         try:
             if m.drive == "loads":
                 m.set_loads(v["binding_force_normal"], v["binding_force_lateral"], v["edging_torque"])
