@@ -100,6 +100,9 @@ def main(argv=None) -> int:
                    "study resumes there)")
     p.add_argument("--detection", type=int, metavar="N", help="the detection-limit study: N cases per effect "
                    "and multiple of its limit")
+    p.add_argument("--effects", nargs="+", metavar="EFFECT", help="the detection study: only these effects")
+    p.add_argument("--traverse-run", choices=("traverse", "long_traverse"), default="traverse",
+                   help="the detection study's traverse: 6 s at 50 Hz (default) or 10 s at 25 Hz")
     p.add_argument("--two-effects", type=int, metavar="N", help="N cases with two hidden effects per kind "
                    "and kind of noise")
     p.add_argument("--noise-kinds", nargs="+", choices=NOISE_KINDS, default=["white"],
@@ -213,31 +216,58 @@ def _write(args, name, records, failures, t0) -> None:
     (out / f"{name}_{args.seed}.json").write_text(json.dumps({"records": records}, indent=1, default=str))
 
 
+#: the library effects of the detection study per kind (dlt: its fit gives no Jacobian, so no limit)
+DETECTION_EFFECTS = {"turn_track": ("penetration", "effective_radius", "sideslip"),
+                     "straight_run": ("velocity_friction", "reynolds_drag", "load_friction"),
+                     "traverse": ("velocity_friction", "reynolds_drag"),
+                     "ski_load": ("nonlinear_snow", "hypoplastic_snow", "stiffness_scale")}
+DETECTION_FACTORS = (0.5, 1.0, 2.0)
+
+
+def detection_jobs(n: int, seed: int = 5000, kinds=None, effects=None, traverse_run: str = "traverse") -> list:
+    """(name, point function, points) of the detection study: each effect's limit as the diagnosis of one
+    no-effect case of the design reports it (seed ``seed``), then ``n`` cases at 0.5, 1 and 2 x that limit
+    (seeds seed + 1 + 100 k + i).  ``kinds`` / ``effects``: only these; ``traverse_run``: the traverse's run
+    (analysis.pointmass.independent.RUNS: "traverse", 6 s at 50 Hz, or "long_traverse", 10 s at 25 Hz)."""
+    from analysis.pointmass.benchmark_cases import plain_detection_limits, run_plain_detection_case
+    from analysis.track.benchmark_cases import run_turn_detection_case, turn_detection_limit
+    from exudyn_models.ski_load.benchmark_cases import ski_load_detection_limits, run_ski_load_detection_case
+
+    kinds = [k for k in DETECTION_EFFECTS if kinds is None or k in kinds]
+    chosen = {k: [e for e in DETECTION_EFFECTS[k] if effects is None or e in effects] for k in kinds}
+
+    def cells(base: dict, limit: dict) -> list[dict]:
+        return [{**base, "factor": f, "limit": limit["limit"], "seed": seed + 1 + 100 * k + i,
+                 **({"at": limit["at"]} if limit.get("at") else {})}
+                for k, f in enumerate(DETECTION_FACTORS) for i in range(n)]
+
+    jobs = []
+    for effect in chosen.get("turn_track", ()):
+        jobs.append((f"turn_track detection {effect}", run_turn_detection_case,
+                     cells({"effect": effect}, {"limit": turn_detection_limit(effect, seed=seed)})))
+    for kind in ("straight_run", "traverse"):
+        if chosen.get(kind):
+            run = traverse_run if kind == "traverse" else kind
+            limits = plain_detection_limits(run, seed=seed)
+            for effect in chosen[kind]:
+                base = {"kind": kind, "effect": effect} if run == kind else {"kind": kind, "run": run, "effect": effect}
+                jobs.append((f"{kind} detection {effect}" + ("" if run == kind else f" {run}"),
+                             run_plain_detection_case, cells(base, limits[effect])))
+    if chosen.get("ski_load"):
+        limits = ski_load_detection_limits("fd_cycle", seed=seed)
+        for effect in chosen["ski_load"]:
+            jobs.append((f"ski_load detection {effect}", run_ski_load_detection_case,
+                         cells({"effect": effect, "design": "fd_cycle"}, limits[effect])))
+    return jobs
+
+
 def detection_study(args) -> int:
     """Each effect at 0.5, 1 and 2 x the detection limit its no-effect case reports."""
     from analysis.diagnosis.benchmark import detection_table
-    from analysis.pointmass.benchmark_cases import plain_detection_limit, run_plain_detection_case
-    from analysis.track.benchmark_cases import run_turn_detection_case, turn_detection_limit
 
     t0 = time.perf_counter()
-    factors, n = (0.5, 1.0, 2.0), args.detection
-    jobs = []
-    kinds = [k for k in ("turn_track", "straight_run", "traverse") if args.only is None or k in args.only]
-    if "turn_track" in kinds:
-        pts = []
-        for effect in ("penetration", "effective_radius", "sideslip"):
-            limit = turn_detection_limit(effect, seed=args.seed)
-            pts += [{"effect": effect, "factor": f, "limit": limit, "seed": args.seed + 1 + 100 * k + i}
-                    for k, f in enumerate(factors) for i in range(n)]
-        jobs.append(("turn_track detection", run_turn_detection_case, pts))
-    plain = [k for k in kinds if k != "turn_track"]
-    if plain:
-        pts = []
-        for kind in plain:
-            limit = plain_detection_limit(kind, seed=args.seed)
-            pts += [{"kind": kind, "factor": f, "limit": limit, "seed": args.seed + 1 + 100 * k + i}
-                    for k, f in enumerate(factors) for i in range(n)]
-        jobs.append(("plain detection", run_plain_detection_case, pts))
+    jobs = detection_jobs(args.detection, args.seed, kinds=args.only, effects=args.effects,
+                          traverse_run=args.traverse_run)
     records, failures = _run_jobs(jobs, args)
     print(detection_table(records))
     _write(args, "detection", records, failures, t0)

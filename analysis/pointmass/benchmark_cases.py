@@ -7,7 +7,7 @@ import functools
 import time
 
 from ..diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, score_case
-from .hidden_effects import (DESIGNS, LIBRARY, PARAMETER_OF, base_misfit, noise_free, value_for_strength,
+from .hidden_effects import (DESIGNS, LIBRARY, NULL_OF, PARAMETER_OF, base_misfit, noise_free, value_for_strength,
                              write_friction_case)
 
 
@@ -136,26 +136,44 @@ def run_independent_null_case(point: dict) -> dict:
 
 
 # -- detection limits and two effects at once (the plain ODE) ---------------------------------
-def plain_detection_limit(kind: str, effect: str = "velocity_friction", seed: int = 7000) -> float:
-    """The detection limit of ``effect`` that the diagnosis of a no-effect plain ``kind`` case reports."""
+#: the library effects of each kind (load_friction needs a normal force that varies: not on a traverse)
+DETECTION_EFFECTS = {"straight_run": ("velocity_friction", "reynolds_drag", "load_friction"),
+                     "traverse": ("velocity_friction", "reynolds_drag")}
+
+
+def plain_detection_limits(run: str, seed: int = 7000) -> dict[str, dict]:
+    """{effect: {"limit", "at"}}: the detection limit of each library effect's first parameter (mu1 [s/m],
+    drag_drop, load_n) that the diagnosis of a no-effect case of the plain run ``run`` (:data:`.independent.RUNS`)
+    reports, and the values of parameters undefined at the null it was computed at (v_crit [m/s])."""
     from .independent import RUNS, write_plain_case
 
-    d, _ = diagnose_written(lambda folder: write_plain_case(folder, RUNS[kind], seed=seed))
-    (lim,) = [x for x in d.detection_limits if x.effect == effect]
-    return lim.parameters[0].limit
+    d, _ = diagnose_written(lambda folder: write_plain_case(folder, RUNS[run], seed=seed))
+    return {x.effect: {"limit": x.parameters[0].limit, "at": dict(x.parameters[0].at)}
+            for x in d.detection_limits if x.parameters}
+
+
+def plain_detection_limit(kind: str, effect: str = "velocity_friction", seed: int = 7000) -> float:
+    """The detection limit of ``effect`` that the diagnosis of a no-effect plain ``kind`` case reports."""
+    return plain_detection_limits(kind, seed=seed)[effect]["limit"]
 
 
 def run_plain_detection_case(point: dict) -> dict:
-    """velocity_friction at ``factor`` x its detection ``limit`` in a plain straight run or traverse."""
+    """``effect`` (default velocity_friction) at ``factor`` x its detection ``limit`` above the null value
+    (mu1, drag_drop at the limit's ``at`` v_crit, load_n > 1) in the plain ``run`` (default: ``kind``)."""
     from ..diagnosis.benchmark import detection_record
-    from .independent import RUNS, write_plain_case
+    from .independent import RUNS, effect_truth, write_plain_case
 
     kind, factor, limit = point["kind"], float(point["factor"]), float(point["limit"])
-    value = factor * limit
-    d, _ = diagnose_written(lambda folder: write_plain_case(folder, RUNS[kind], {"mu1": value},
-                                                            seed=int(point["seed"])))
-    return detection_record(d, effect="velocity_friction", parameter="mu1", value=value, limit=limit, factor=factor,
-                            extra={"kind": kind, "design": "plain", "seed": point["seed"]})
+    effect = point.get("effect", "velocity_friction")
+    run = point.get("run", kind)
+    null = NULL_OF[effect]
+    value = null + factor * limit
+    truth = effect_truth(RUNS[run], effect, value, v_crit=(point.get("at") or {}).get("v_crit"))
+    d, _ = diagnose_written(lambda folder: write_plain_case(folder, RUNS[run], truth, seed=int(point["seed"])))
+    return detection_record(d, effect=effect, parameter=PARAMETER_OF[effect], value=value, limit=limit,
+                            factor=factor, null=null,
+                            extra={"kind": kind, "design": "plain" if run == kind else run, "seed": point["seed"],
+                                   "truth_parameters": truth})
 
 
 TWO_EFFECTS = {"mu1": 0.004, "drag_drop": 0.2, "v_crit": 13.0}

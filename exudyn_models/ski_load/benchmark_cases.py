@@ -224,3 +224,49 @@ def independent_points(per_cell: int = 1, seed: int = 9000) -> list[dict]:
                     pts.append({"effect": effect, "strength": strength, "noise_kind": kind, "seed": seed,
                                 "design": "fd_cycle_soft" if effect == "nonlinear_snow" else "fd_cycle"})
     return pts
+
+
+# -- detection limits (benchmarks/bench_diagnosis.py --detection): the beam on snow of design fd_cycle ------------
+#: the side of the null value each effect's detection cases lie on: a threshold a > 0 and an unloading ratio
+#: > 1 (the only sides: the null values are bounds), a ski softer than its table (the generator's range)
+DETECTION_SIDE = {"nonlinear_snow": 1.0, "hypoplastic_snow": 1.0, "stiffness_scale": -1.0}
+
+
+def ski_load_detection_limits(design: str = "fd_cycle", seed: int = 7000) -> dict[str, dict]:
+    """{effect: {"limit", "at"}}: the detection limit of each library effect's parameter (a [Pa], the unloading
+    ratio, the stiffness scale) that the diagnosis of a no-effect case of ``design`` (independent.DESIGNS,
+    noise 0.02 mm) reports."""
+    return _detection_diagnosis(None, 0.0, design, seed)
+
+
+def _detection_diagnosis(effect: str | None, value: float, design: str, seed: int, keep: dict | None = None):
+    from . import independent
+
+    def experiment(folder):
+        return SkiLoadExperiment.from_case(load_case(folder), elements=INDEPENDENT_ELEMENTS)
+
+    d, _ = diagnose_written(lambda folder: independent.write_case(
+        folder, effects={effect: value} if effect else {}, design=independent.DESIGNS[design],
+        sigma=INDEPENDENT_SIGMA, seed=seed), experiment)
+    if keep is not None:
+        keep["d"] = d
+    return {x.effect: {"limit": x.parameters[0].limit, "at": dict(x.parameters[0].at)}
+            for x in d.detection_limits if x.parameters}
+
+
+def run_ski_load_detection_case(point: dict) -> dict:
+    """``effect`` at ``factor`` x its detection ``limit`` (on the side :data:`DETECTION_SIDE`) in the beam on
+    snow of ``design`` (default fd_cycle), white noise of 0.02 mm, ``seed``."""
+    from analysis.diagnosis.benchmark import detection_record
+
+    from .independent import NULL_VALUE
+
+    effect, factor, limit = point["effect"], float(point["factor"]), float(point["limit"])
+    design = point.get("design", "fd_cycle")
+    null = NULL_VALUE[effect]
+    value = null + DETECTION_SIDE[effect] * factor * limit
+    keep: dict = {}
+    _detection_diagnosis(effect, value, design, int(point["seed"]), keep)
+    return detection_record(keep["d"], effect=effect, parameter=INDEPENDENT_PARAMETER[effect], value=value,
+                            limit=limit, factor=factor, null=null,
+                            extra={"kind": "ski_load", "design": design, "seed": point["seed"]})
