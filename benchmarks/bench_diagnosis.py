@@ -216,21 +216,26 @@ def _write(args, name, records, failures, t0) -> None:
     (out / f"{name}_{args.seed}.json").write_text(json.dumps({"records": records}, indent=1, default=str))
 
 
-#: the library effects of the detection study per kind (dlt: its fit gives no Jacobian, so no limit)
+#: the library effects of the detection study per kind (camera_motion, a restriction, has no strength)
 DETECTION_EFFECTS = {"turn_track": ("penetration", "effective_radius", "sideslip"),
                      "straight_run": ("velocity_friction", "reynolds_drag", "load_friction"),
                      "traverse": ("velocity_friction", "reynolds_drag"),
-                     "ski_load": ("nonlinear_snow", "hypoplastic_snow", "stiffness_scale")}
+                     "ski_load": ("nonlinear_snow", "hypoplastic_snow", "stiffness_scale"),
+                     "dlt": ("camera_sync", "lens_distortion", "control_point_error")}
 DETECTION_FACTORS = (0.5, 1.0, 2.0)
 
 
 def detection_jobs(n: int, seed: int = 5000, kinds=None, effects=None, traverse_run: str = "traverse") -> list:
     """(name, point function, points) of the detection study: each effect's limit as the diagnosis of one
     no-effect case of the design reports it (seed ``seed``), then ``n`` cases at 0.5, 1 and 2 x that limit
-    (seeds seed + 1 + 100 k + i).  ``kinds`` / ``effects``: only these; ``traverse_run``: the traverse's run
+    (seeds seed + 1 + 100 k + i).  dlt reports no limit (its fit gives no Jacobian): there the limit is the
+    value whose noise-free base misfit on each case's recording reaches lambda = c, the likelihood ratio the
+    engine needs, read off the no-effect case's ranking.  ``kinds`` / ``effects``: only these; ``traverse_run``: the traverse's run
     (analysis.pointmass.independent.RUNS: "traverse", 6 s at 50 Hz, or "long_traverse", 10 s at 25 Hz)."""
     from analysis.pointmass.benchmark_cases import plain_detection_limits, run_plain_detection_case
     from analysis.track.benchmark_cases import run_turn_detection_case, turn_detection_limit
+    from analysis.dlt.benchmark_cases import (INDEPENDENT_DESIGN, independent_detection_thresholds,
+                                              run_independent_detection_case)
     from exudyn_models.ski_load.benchmark_cases import ski_load_detection_limits, run_ski_load_detection_case
 
     kinds = [k for k in DETECTION_EFFECTS if kinds is None or k in kinds]
@@ -258,6 +263,14 @@ def detection_jobs(n: int, seed: int = 5000, kinds=None, effects=None, traverse_
         for effect in chosen["ski_load"]:
             jobs.append((f"ski_load detection {effect}", run_ski_load_detection_case,
                          cells({"effect": effect, "design": "fd_cycle"}, limits[effect])))
+    thresholds = {}
+    for effect in chosen.get("dlt", ()):
+        design = INDEPENDENT_DESIGN.get(effect, "standard")
+        if design not in thresholds:
+            thresholds[design] = independent_detection_thresholds(design, seed=seed)
+        pts = [{"effect": effect, "design": design, "factor": f, "c": thresholds[design][effect],
+                "seed": seed + 1 + 100 * k + i} for k, f in enumerate(DETECTION_FACTORS) for i in range(n)]
+        jobs.append((f"dlt detection {effect}", run_independent_detection_case, pts))
     return jobs
 
 

@@ -225,7 +225,8 @@ def detection_record(d, *, effect: str, parameter: str, value: float, limit: flo
 
 def detection_table(records: Sequence[Mapping]) -> str:
     """Rates by effect and factor x limit: significant, named right, anything named; and the share of
-    cases not found whose true strength lies below the limit they report."""
+    cases not found whose true strength lies below the limit they report.  A limit that differs between the
+    cases (one per recording) is given as its median (range)."""
     from .tables import text_grid
 
     rows = []
@@ -235,7 +236,10 @@ def detection_table(records: Sequence[Mapping]) -> str:
         pct = lambda k: f"{sum(bool(r[k]) for r in rs)}/{n}"  # noqa: E731
         missed = [r for r in rs if not r["in_final"] and r["reported_limit"] is not None]
         below = sum(abs(r["value"] - r.get("null", 0.0)) < r["reported_limit"] for r in missed)
-        rows.append([key[0], key[1], f"{key[2]:g}", f"{rs[0]['limit']:.3g}", pct("significant"), pct("named"),
+        limits = sorted(r["limit"] for r in rs)
+        limit = f"{limits[0]:.3g}" if limits[0] == limits[-1] else \
+            f"{limits[len(limits) // 2]:.3g} ({limits[0]:.3g}-{limits[-1]:.3g})"
+        rows.append([key[0], key[1], f"{key[2]:g}", limit, pct("significant"), pct("named"),
                      pct("anything_named"), f"{below}/{len(missed)}"])
     return text_grid(["kind", "effect", "x limit", "limit", "significant", "named right", "anything named",
                       "not found: truth below its limit"], rows)

@@ -305,3 +305,61 @@ def independent_points(per_cell: int = 1, seed: int = 9000) -> list[dict]:
                 for _ in range(per_cell):
                     pts.append({"effect": effect, "strength": strength, "noise_kind": nk, "seed": seed + len(pts)})
     return pts
+
+
+# -- detection thresholds (benchmarks/bench_diagnosis.py --detection): no Jacobian, so a limit from lambda ------
+def independent_detection_thresholds(design: str = "standard", seed: int = 7000) -> dict[str, float]:
+    """{effect: c}: the likelihood-ratio statistic the engine needs to name each library effect (its p-value
+    below alpha over the ranked effects, over the alternatives too, and ΔAIC < 0: :func:`.detection.lr_threshold`),
+    read off the first ranking of the diagnosis of a no-effect recording of ``design``."""
+    from ..diagnosis.detection import lr_threshold
+    from ..diagnosis.ranking import tested_parameters
+    from .independent import Truth, write_independent_case
+
+    d, _ = diagnose_written(lambda folder: write_independent_case(folder, _scene({}, design), Truth(), seed=seed))
+    out = {}
+    for row in d.ranking.rows:
+        if row.effect.constrains:
+            continue
+        ki, kb = tested_parameters(d.ranking.current, row.model, row.effect)
+        alternatives = int(row.model.fit.extra.get("alternatives", {}).get(row.id, 1))
+        out[row.id] = lr_threshold(d.ranking.threshold / alternatives, ki, kb,
+                                   int(round(row.model.n_parameters - d.ranking.current.n_parameters)))
+    return out
+
+
+def independent_lambda_limit(effect: str, c: float, *, seed: int, design: str) -> tuple[float, float, str | None]:
+    """(value, lambda reached, point): the effect's value whose noise-free base misfit on the recording of
+    ``seed`` is lambda = rss / sigma^2 = ``c`` (the noise-free likelihood ratio of the effect: it fits that
+    recording exactly), by :func:`independent_value_for_strength` at strength sqrt(c / n)."""
+    from .independent import Truth, most_seen_point
+
+    scene = _scene({}, design)
+    pid = most_seen_point(scene, seed) if effect == "control_point_error" else None
+    _, n, _ = independent_misfits(Truth(), seed, sigma=scene.sigma, scene=scene)
+    value = independent_value_for_strength(effect, math.sqrt(c / n), sigma=scene.sigma, seed=seed, point=pid,
+                                           scene=scene)
+    rms, n, _ = independent_misfits(independent_truth(effect, value, pid), seed, sigma=scene.sigma, scene=scene)
+    return value, n * (rms / scene.sigma) ** 2, pid
+
+
+def run_independent_detection_case(point: dict) -> dict:
+    """``effect`` at ``factor`` x the value of lambda = ``c`` on this recording (:func:`independent_lambda_limit`:
+    the limit of a diagnosis that had a Jacobian), white noise, ``design`` (default: the effect's of the
+    independent cases), ``seed``."""
+    from ..diagnosis.benchmark import detection_record
+    from .independent import write_independent_case
+
+    effect, factor, c = point["effect"], float(point["factor"]), float(point["c"])
+    seed = int(point["seed"])
+    design = point.get("design", INDEPENDENT_DESIGN.get(effect, "standard"))
+    limit, lam, pid = independent_lambda_limit(effect, c, seed=seed, design=design)
+    value = factor * limit
+    truth = independent_truth(effect, value, pid)
+    scene = _scene({}, design)
+    rms, n, _ = independent_misfits(truth, seed, sigma=scene.sigma, scene=scene)
+    d, _ = diagnose_written(lambda folder: write_independent_case(folder, scene, truth, seed=seed))
+    return detection_record(d, effect=effect, parameter=INDEPENDENT_PARAMETER[effect].format(point=pid),
+                            value=value, limit=abs(limit), factor=factor,
+                            extra={"kind": "dlt", "design": design, "seed": seed, "c": c, "lambda_at_limit": lam,
+                                   "lambda": n * (rms / scene.sigma) ** 2, "point": pid, "signed_limit": limit})
