@@ -211,14 +211,18 @@ def false_positive_table(records: Sequence[Mapping]) -> str:
 def detection_record(d, *, effect: str, parameter: str, value: float, limit: float, factor: float,
                      null: float = 0.0, extra: Mapping[str, Any] | None = None) -> dict:
     """One case of an effect at ``factor`` x its detection ``limit`` (reported by the diagnosis of the same
-    design without it): named, significant in the first ranking, anything named, the limit it reports."""
+    design without it): named, significant in the first ranking (its likelihood ratio and p-value there, the
+    per-effect level), anything named, the limit it reports (and where: a parameter undefined at the null)."""
     row = next((r for r in d.ranking.rows if r.id == effect), None)
     own = [x for x in d.detection_limits if x.effect == effect and x.parameters]
     rec = {"effect": effect, "parameter": parameter, "value": float(value), "null": float(null), "limit": float(limit),
            "factor": float(factor), "verdict": d.verdict, "named": d.missing_effect == effect,
            "in_final": effect in d.final.effects, "anything_named": d.missing_effect is not None,
            "significant": bool(row is not None and d.ranking.significant(row)),
-           "reported_limit": own[0].parameters[0].limit if own else None, "seconds": d.seconds}
+           "reported_limit": own[0].parameters[0].limit if own else None,
+           "reported_at": dict(own[0].parameters[0].at) if own else None,
+           "lr": None if row is None else float(row.lr), "p_value": None if row is None else float(row.p_value),
+           "level": float(d.ranking.threshold), "seconds": d.seconds}
     rec.update(dict(extra or {}))
     return rec
 

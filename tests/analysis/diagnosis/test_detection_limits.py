@@ -88,3 +88,25 @@ def test_turn_track_penetration_below_the_limit_is_not_found_at_twice_it_is(tmp_
             assert lo <= 2.0 * L <= hi
             assert not d.detection_limits
     assert found >= 2
+
+
+def test_straight_run_limits_are_where_the_noise_free_likelihood_ratio_reaches_the_threshold(tmp_path):
+    """Each library effect of the plain straight run (the plain ODE of analysis.pointmass.independent, no model
+    code) at the limit its no-effect case reports: the base model's misfit to the noise-free run, lambda =
+    rss / sigma^2 (the likelihood ratio of noise-free data), is the engine's threshold c; lambda / c within
+    0.8-1.25 puts the rate found at the limit between about 40 and 60 %, "about half the time" (a drag crisis
+    at the critical speed the limit was computed at)."""
+    from analysis.diagnosis.engine import load_experiment
+    from analysis.pointmass.hidden_effects import NULL_OF
+    from analysis.pointmass.independent import RUNS, effect_truth, write_plain_case
+
+    run = RUNS["straight_run"]
+    d = diagnose(write_plain_case(tmp_path / "null", run, seed=5000))
+    limits = {x.effect: x for x in d.detection_limits}
+    assert set(limits) == {"velocity_friction", "reynolds_drag", "load_friction"}
+    for effect, x in limits.items():
+        p = x.parameters[0]
+        truth = effect_truth(run, effect, NULL_OF[effect] + p.limit, v_crit=p.at.get("v_crit"))
+        clean = load_experiment(write_plain_case(tmp_path / effect, run, truth, noise_kind=None))
+        lam = clean.fit([]).rss / run.sigma ** 2
+        assert 0.8 <= lam / x.lr_threshold <= 1.25, (effect, lam, x.lr_threshold)
