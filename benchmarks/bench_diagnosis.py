@@ -230,8 +230,9 @@ def detection_jobs(n: int, seed: int = 5000, kinds=None, effects=None, traverse_
     no-effect case of the design reports it (seed ``seed``), then ``n`` cases at 0.5, 1 and 2 x that limit
     (seeds seed + 1 + 100 k + i).  dlt reports no limit (its fit gives no Jacobian): there the limit is the
     value whose noise-free base misfit on each case's recording reaches lambda = c, the likelihood ratio the
-    engine needs, read off the no-effect case's ranking.  ``kinds`` / ``effects``: only these; ``traverse_run``: the traverse's run
-    (analysis.pointmass.independent.RUNS: "traverse", 6 s at 50 Hz, or "long_traverse", 10 s at 25 Hz)."""
+    engine needs, read off the no-effect case's ranking.  ``kinds`` / ``effects``: only these; ``traverse_run``:
+    the traverse's run (analysis.pointmass.independent.RUNS: "traverse", 6 s at 50 Hz, or "long_traverse",
+    10 s at 25 Hz)."""
     from analysis.pointmass.benchmark_cases import plain_detection_limits, run_plain_detection_case
     from analysis.track.benchmark_cases import run_turn_detection_case, turn_detection_limit
     from analysis.dlt.benchmark_cases import (INDEPENDENT_DESIGN, independent_detection_thresholds,

@@ -17,10 +17,16 @@ effect that is not in the final model, linearized at the final fit with the effe
   mixture when the null value lies on a bound) and its ΔAIC < 0 (LR > 2 x its parameters).  The
   limit is the a at which LR reaches that threshold c: a = sqrt(c / q).
 
+For an effect with a parameter undefined at the null (the critical speed of a drag crisis) the
+engine's p-value is that of the maximum of LR over that parameter (Davies 1987: the linearized
+bootstrap of :mod:`.nuisance`), larger than the mixture's at the same LR; c is then the LR at which
+that p-value falls below the level (the engine's own draws: :func:`davies_threshold`), about 1.4 x
+the mixture's c on the point-mass runs (the mixture's c alone gave limits 1.2 x too low: a drag
+crisis at that limit was significant in 1 of 8 straight runs).
+
 At the limit the effect is found about half the time (the LR of noisy data scatters around it);
-at twice the limit (LR = 4 c) nearly always.  For an effect with a parameter undefined at the null
-the engine's p-value is larger (a maximum over that parameter, Davies 1987), so the limit is a lower
-bound; the stopping rule for a further effect (:func:`.decision.beyond_model_error`) is not included.
+at twice the limit (LR = 4 c) nearly always.  The stopping rule for a further effect
+(:func:`.decision.beyond_model_error`) is not included.
 """
 from __future__ import annotations
 
@@ -34,6 +40,7 @@ from scipy.optimize import brentq
 from .chi_bar_squared import mixture_p_value
 from .effect import Effect
 from .model_fit import ModelFit
+from .nuisance import null_draws
 from .whiteness import series
 
 
@@ -103,6 +110,20 @@ def lr_threshold(level: float, k_interior: int, k_boundary: int, n_parameters: i
     return max(float(c), 2.0 * n_parameters)
 
 
+def davies_threshold(experiment, final: ModelFit, effects: Sequence[Effect], effect: Effect, level: float,
+                     seed: int = 0) -> float:
+    """The LR the engine needs for an effect with parameters undefined at the null: its p-value, (1 + m) /
+    (1 + N) with m of the N linearized bootstrap draws of :func:`.nuisance.null_draws` at or above LR (drawn
+    from ``seed`` as the ranking draws them), is below ``level`` once LR passes the (m_max + 1)-th largest
+    draw, m_max the largest m allowed; 0 when the draws cannot be made (the mixture's c stands)."""
+    try:
+        lr_star = np.sort(null_draws(experiment, final, list(effects), effect, rng=np.random.default_rng(seed)))[::-1]
+    except ValueError:
+        return 0.0
+    m_max = math.ceil(level * (1 + lr_star.size) - 1.0) - 1      # (1 + m) / (1 + N) < level
+    return float(lr_star[min(max(m_max, 0), lr_star.size - 1)])
+
+
 def whiten(X: np.ndarray, groups, mask, sigma: float, rho: float) -> np.ndarray:
     """Rows of ``X`` (one per residual component; the masked ones dropped) as AR(1) innovations per
     series, divided by sigma: white with unit variance under the noise model."""
@@ -165,6 +186,8 @@ def effect_limit(experiment, final: ModelFit, effects: Sequence[Effect], effect:
         if not grid:
             out.reason = f"no values to try for {', '.join(sorted(undefined))}"
             return out
+        c = max(c, davies_threshold(experiment, final, effects, effect, level))
+        out.lr_threshold = c
     else:
         grid = [{}]
     bounds = {p.name: (p.lower, p.upper) for p in params}

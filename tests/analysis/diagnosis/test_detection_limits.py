@@ -110,3 +110,18 @@ def test_straight_run_limits_are_where_the_noise_free_likelihood_ratio_reaches_t
         clean = load_experiment(write_plain_case(tmp_path / effect, run, truth, noise_kind=None))
         lam = clean.fit([]).rss / run.sigma ** 2
         assert 0.8 <= lam / x.lr_threshold <= 1.25, (effect, lam, x.lr_threshold)
+    # a drag crisis's v_crit means nothing at f = 0: its threshold is the engine's own test, the bootstrap of
+    # the maximum LR over v_crit (Davies), above the mixture's; the draws are the ranking's (same p-value)
+    from analysis.diagnosis.detection import davies_threshold
+    from analysis.diagnosis.nuisance import null_draws
+    from analysis.pointmass.effects import EFFECTS
+
+    crisis = limits["reynolds_drag"]
+    level = d.rankings[-1].threshold
+    assert crisis.lr_threshold > 1.2 * lr_threshold(level, 0, 1, 2)
+    assert crisis.lr_threshold == davies_threshold(d.experiment, d.final, [], EFFECTS["reynolds_drag"], level)
+    row = next(r for r in d.rankings[-1].rows if r.id == "reynolds_drag")
+    draws = null_draws(d.experiment, d.final, [], EFFECTS["reynolds_drag"], rng=np.random.default_rng(0))
+    assert row.p_value == (1 + np.sum(draws >= row.lr)) / (1 + draws.size)
+    assert (1 + np.sum(draws >= crisis.lr_threshold * 1.0001)) / (1 + draws.size) < level
+    assert (1 + np.sum(draws >= crisis.lr_threshold * 0.9999)) / (1 + draws.size) >= level
