@@ -36,8 +36,14 @@ to OUT/noise_study_SEED.json.
 
 ``--detection N``: the detection limits ("not found" against "too weak to see"): each effect's limit
 as the diagnosis of a no-effect case reports it, then N cases with the effect at 0.5, 1 and 2 x that
-limit (turn_track penetration, effective_radius and sideslip; velocity_friction in the plain straight
-run and traverse): how often it is significant, named, anything named; OUT/detection_SEED.json.
+limit: turn_track penetration, effective_radius and sideslip (closed-form circles); velocity_friction,
+reynolds_drag and load_friction in the plain straight run, velocity_friction and reynolds_drag in the
+plain traverse (``--traverse-run long_traverse``: filmed for 10 s instead of 6 s); nonlinear_snow,
+hypoplastic_snow and stiffness_scale in the finite-difference beam on snow; and dlt's camera_sync,
+lens_distortion and control_point_error (pinhole cameras), whose fit gives no Jacobian: there the limit
+is the value at which the noise-free base misfit of each recording reaches the likelihood ratio the
+engine needs.  How often it is significant, named, anything named; ``--effects`` picks effects;
+OUT/detection_SEED.json.
 
 ``--two-effects N``: N cases with two hidden effects (penetration and sideslip in one turn track; a
 speed-growing friction and a drag crisis in one 10 s traverse, N per noise kind of ``--noise-kinds``,
@@ -279,6 +285,12 @@ def detection_study(args) -> int:
     """Each effect at 0.5, 1 and 2 x the detection limit its no-effect case reports."""
     from analysis.diagnosis.benchmark import detection_table
 
+    known = sorted({e for effects in DETECTION_EFFECTS.values() for e in effects})
+    unknown = sorted(set(args.effects or ()) - set(known))
+    if unknown:
+        print(f"bench_diagnosis: --effects {' '.join(unknown)}: not in the detection study; known: {', '.join(known)}",
+              file=sys.stderr)
+        return 2
     t0 = time.perf_counter()
     jobs = detection_jobs(args.detection, args.seed, kinds=args.only, effects=args.effects,
                           traverse_run=args.traverse_run)

@@ -125,3 +125,32 @@ def test_straight_run_limits_are_where_the_noise_free_likelihood_ratio_reaches_t
     assert row.p_value == (1 + np.sum(draws >= row.lr)) / (1 + draws.size)
     assert (1 + np.sum(draws >= crisis.lr_threshold * 1.0001)) / (1 + draws.size) < level
     assert (1 + np.sum(draws >= crisis.lr_threshold * 0.9999)) / (1 + draws.size) >= level
+
+
+def test_detection_table_counts_by_hand_and_gives_a_per_case_limit_as_median_and_range(capsys):
+    from analysis.diagnosis.benchmark import detection_table
+
+    def rec(limit, significant, in_final, reported, value=1.0):
+        return {"kind": "dlt", "effect": "camera_sync", "factor": 1.0, "limit": limit, "value": value, "null": 0.0,
+                "significant": significant, "named": in_final, "anything_named": significant, "in_final": in_final,
+                "reported_limit": reported}
+
+    text = detection_table([rec(1e-3, True, True, None), rec(2e-3, False, False, 3.0), rec(3e-3, True, False, 0.5)])
+    row = next(line for line in text.splitlines() if "camera_sync" in line).split()
+    # significant 2 of 3, named 1, anything 2; of the 2 not found with a limit, 1 had its truth below it
+    assert row[3:9] == ["0.002", "(0.001-0.003)", "2/3", "1/3", "2/3", "1/2"]
+    same = detection_table([rec(1e-3, True, True, None)] * 2)
+    assert "0.001 " in same and "(" not in same.splitlines()[-1]
+
+
+def test_the_bench_refuses_an_unknown_effect_in_one_line(capsys):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[3] / "benchmarks" / "bench_diagnosis.py"
+    spec = importlib.util.spec_from_file_location("bench_diagnosis_for_detection_test", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    assert bench.main(["--detection", "1", "--effects", "velocity_friction", "drag_crisis"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "drag_crisis" in err and "reynolds_drag" in err
