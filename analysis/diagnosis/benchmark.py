@@ -211,21 +211,26 @@ def false_positive_table(records: Sequence[Mapping]) -> str:
 def detection_record(d, *, effect: str, parameter: str, value: float, limit: float, factor: float,
                      null: float = 0.0, extra: Mapping[str, Any] | None = None) -> dict:
     """One case of an effect at ``factor`` x its detection ``limit`` (reported by the diagnosis of the same
-    design without it): named, significant in the first ranking, anything named, the limit it reports."""
+    design without it): named, significant in the first ranking (its likelihood ratio and p-value there, the
+    per-effect level), anything named, the limit it reports (and where: a parameter undefined at the null)."""
     row = next((r for r in d.ranking.rows if r.id == effect), None)
     own = [x for x in d.detection_limits if x.effect == effect and x.parameters]
     rec = {"effect": effect, "parameter": parameter, "value": float(value), "null": float(null), "limit": float(limit),
            "factor": float(factor), "verdict": d.verdict, "named": d.missing_effect == effect,
            "in_final": effect in d.final.effects, "anything_named": d.missing_effect is not None,
            "significant": bool(row is not None and d.ranking.significant(row)),
-           "reported_limit": own[0].parameters[0].limit if own else None, "seconds": d.seconds}
+           "reported_limit": own[0].parameters[0].limit if own else None,
+           "reported_at": dict(own[0].parameters[0].at) if own else None,
+           "lr": None if row is None else float(row.lr), "p_value": None if row is None else float(row.p_value),
+           "level": float(d.ranking.threshold), "seconds": d.seconds}
     rec.update(dict(extra or {}))
     return rec
 
 
 def detection_table(records: Sequence[Mapping]) -> str:
     """Rates by effect and factor x limit: significant, named right, anything named; and the share of
-    cases not found whose true strength lies below the limit they report."""
+    cases not found whose true strength lies below the limit they report.  A limit that differs between the
+    cases (one per recording) is given as its median (range)."""
     from .tables import text_grid
 
     rows = []
@@ -235,7 +240,10 @@ def detection_table(records: Sequence[Mapping]) -> str:
         pct = lambda k: f"{sum(bool(r[k]) for r in rs)}/{n}"  # noqa: E731
         missed = [r for r in rs if not r["in_final"] and r["reported_limit"] is not None]
         below = sum(abs(r["value"] - r.get("null", 0.0)) < r["reported_limit"] for r in missed)
-        rows.append([key[0], key[1], f"{key[2]:g}", f"{rs[0]['limit']:.3g}", pct("significant"), pct("named"),
+        limits = sorted(r["limit"] for r in rs)
+        limit = f"{limits[0]:.3g}" if limits[0] == limits[-1] else \
+            f"{limits[len(limits) // 2]:.3g} ({limits[0]:.3g}-{limits[-1]:.3g})"
+        rows.append([key[0], key[1], f"{key[2]:g}", limit, pct("significant"), pct("named"),
                      pct("anything_named"), f"{below}/{len(missed)}"])
     return text_grid(["kind", "effect", "x limit", "limit", "significant", "named right", "anything named",
                       "not found: truth below its limit"], rows)

@@ -88,3 +88,69 @@ def test_turn_track_penetration_below_the_limit_is_not_found_at_twice_it_is(tmp_
             assert lo <= 2.0 * L <= hi
             assert not d.detection_limits
     assert found >= 2
+
+
+def test_straight_run_limits_are_where_the_noise_free_likelihood_ratio_reaches_the_threshold(tmp_path):
+    """Each library effect of the plain straight run (the plain ODE of analysis.pointmass.independent, no model
+    code) at the limit its no-effect case reports: the base model's misfit to the noise-free run, lambda =
+    rss / sigma^2 (the likelihood ratio of noise-free data), is the engine's threshold c; lambda / c within
+    0.8-1.25 puts the rate found at the limit between about 40 and 60 %, "about half the time" (a drag crisis
+    at the critical speed the limit was computed at)."""
+    from analysis.diagnosis.engine import load_experiment
+    from analysis.pointmass.hidden_effects import NULL_OF
+    from analysis.pointmass.independent import RUNS, effect_truth, write_plain_case
+
+    run = RUNS["straight_run"]
+    d = diagnose(write_plain_case(tmp_path / "null", run, seed=5000))
+    limits = {x.effect: x for x in d.detection_limits}
+    assert set(limits) == {"velocity_friction", "reynolds_drag", "load_friction"}
+    for effect, x in limits.items():
+        p = x.parameters[0]
+        truth = effect_truth(run, effect, NULL_OF[effect] + p.limit, v_crit=p.at.get("v_crit"))
+        clean = load_experiment(write_plain_case(tmp_path / effect, run, truth, noise_kind=None))
+        lam = clean.fit([]).rss / run.sigma ** 2
+        assert 0.8 <= lam / x.lr_threshold <= 1.25, (effect, lam, x.lr_threshold)
+    # a drag crisis's v_crit means nothing at f = 0: its threshold is the engine's own test, the bootstrap of
+    # the maximum LR over v_crit (Davies), above the mixture's; the draws are the ranking's (same p-value)
+    from analysis.diagnosis.detection import davies_threshold
+    from analysis.diagnosis.nuisance import null_draws
+    from analysis.pointmass.effects import EFFECTS
+
+    crisis = limits["reynolds_drag"]
+    level = d.rankings[-1].threshold
+    assert crisis.lr_threshold > 1.2 * lr_threshold(level, 0, 1, 2)
+    assert crisis.lr_threshold == davies_threshold(d.experiment, d.final, [], EFFECTS["reynolds_drag"], level)
+    row = next(r for r in d.rankings[-1].rows if r.id == "reynolds_drag")
+    draws = null_draws(d.experiment, d.final, [], EFFECTS["reynolds_drag"], rng=np.random.default_rng(0))
+    assert row.p_value == (1 + np.sum(draws >= row.lr)) / (1 + draws.size)
+    assert (1 + np.sum(draws >= crisis.lr_threshold * 1.0001)) / (1 + draws.size) < level
+    assert (1 + np.sum(draws >= crisis.lr_threshold * 0.9999)) / (1 + draws.size) >= level
+
+
+def test_detection_table_counts_by_hand_and_gives_a_per_case_limit_as_median_and_range(capsys):
+    from analysis.diagnosis.benchmark import detection_table
+
+    def rec(limit, significant, in_final, reported, value=1.0):
+        return {"kind": "dlt", "effect": "camera_sync", "factor": 1.0, "limit": limit, "value": value, "null": 0.0,
+                "significant": significant, "named": in_final, "anything_named": significant, "in_final": in_final,
+                "reported_limit": reported}
+
+    text = detection_table([rec(1e-3, True, True, None), rec(2e-3, False, False, 3.0), rec(3e-3, True, False, 0.5)])
+    row = next(line for line in text.splitlines() if "camera_sync" in line).split()
+    # significant 2 of 3, named 1, anything 2; of the 2 not found with a limit, 1 had its truth below it
+    assert row[3:9] == ["0.002", "(0.001-0.003)", "2/3", "1/3", "2/3", "1/2"]
+    same = detection_table([rec(1e-3, True, True, None)] * 2)
+    assert "0.001 " in same and "(" not in same.splitlines()[-1]
+
+
+def test_the_bench_refuses_an_unknown_effect_in_one_line(capsys):
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[3] / "benchmarks" / "bench_diagnosis.py"
+    spec = importlib.util.spec_from_file_location("bench_diagnosis_for_detection_test", path)
+    bench = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(bench)
+    assert bench.main(["--detection", "1", "--effects", "velocity_friction", "drag_crisis"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and "drag_crisis" in err and "reynolds_drag" in err
