@@ -32,7 +32,7 @@ from .ranking import effect_starts, rank_effects
 from .registry import effects_for, experiment_factory, get_effect
 from .result import Diagnosis, Rung
 from .structure import feature_shares
-from .suspicion import loo_suspicions, range_suspicions, split_suspicions
+from .suspicion import loo_suspicions, range_suspicions, split_suspicions, trend_suspicions
 from .whiteness import above_white_part, check_declared_noise, find_outliers, robust_sigma
 
 OUTLIER_THRESHOLD = 5.0   # noise standard deviations off a local fit through the neighbours
@@ -155,7 +155,7 @@ def _check_base_misfit(experiment, base: ModelFit) -> None:
 def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[str | Effect] | None = None,
              auto: bool = True, alpha: float = 0.01, max_effects: int = 3, p_value: str = "mixture",
              bootstrap: int = 199, profiles: str = "best", correlated_noise: bool = True,
-             outliers: bool = True, seed: int = 0,
+             outliers: bool = True, feature_trend: bool = True, seed: int = 0,
              progress: Callable[[str], None] | None = None) -> Diagnosis:
     """Diagnose a case folder, a loaded case or an :class:`Experiment`.
 
@@ -166,6 +166,8 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     "bootstrap" (parametric, ``bootstrap`` draws).  ``profiles``: profile likelihoods
     for the "best" effect of each ranking when it is significant, "all" or "none".  ``correlated_noise``:
     allow AR(1) noise within each series.  ``outliers``: leave isolated gross errors out.
+    ``feature_trend``: a final model whose residuals still follow one of the experiment's features
+    (:func:`.suspicion.trend_suspicions`) is ``unexplained``.
     """
     if p_value not in ("mixture", "bootstrap"):
         raise ValueError(f"p_value must be 'mixture' or 'bootstrap', got {p_value!r}")
@@ -226,11 +228,13 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     base = rungs[0].model
     final = rungs[-1].model
     consistent, notes = final.consistent, []
+    judged = final           # the model whose residuals are judged for structure left
     last = rungs[-1]
     if len(rungs) > 1 and last.added and any(e.id == last.added and e.constrains for e in last.effects):
         # a restriction trades misfit for parameters by design: whether structure is left that a
         # missing effect could explain is judged on the model it restricted
         consistent = rungs[-2].model.consistent
+        judged = rungs[-2].model
         if not final.consistent:
             notes.append(f"the restriction {last.added} leaves a small systematic misfit (rms {final.rms:.4g} "
                          f"{experiment.unit}; tests failed: {', '.join(final.whiteness.failed())}); "
@@ -256,6 +260,13 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     if final_effects and not any(e.constrains for e in rungs[-1].effects):
         suspicions = range_suspicions(experiment, final, final_effects) + loo_suspicions(
             experiment, final, final_effects, alpha) + split_suspicions(experiment, final, final_effects, alpha)
+    if feature_trend and consistent and not unexplained:
+        # residuals too small for the whiteness tests may still follow a feature (the model the
+        # consistency was judged on: a restriction's misfit is there by design)
+        try:
+            suspicions = suspicions + trend_suspicions(experiment, judged, alpha)
+        except Exception as exc:      # a feature that cannot be had gives no evidence either way
+            notes.append(f"the feature-trend check could not be made: {type(exc).__name__}: {exc}")
     if suspicions:
         notes += [f"suspicious: {s.reason}" for s in suspicions]
         if not unexplained:
@@ -285,7 +296,7 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
                      options=dict(add=[e.id for e in added_by_user], auto=auto, alpha=alpha,
                                   max_effects=max_effects, p_value=p_value, bootstrap=bootstrap,
                                   profiles=profiles, correlated_noise=correlated_noise, outliers=outliers,
-                                  seed=seed, candidates=None if candidates is None else [
+                                  feature_trend=feature_trend, seed=seed, candidates=None if candidates is None else [
                                       c if isinstance(c, str) else c.id for c in candidates]),
                      candidates=pool, seconds=time.perf_counter() - t0, notes=notes, rerun=diagnose,
                      noise_check=noise_check, structure=structure, structure_of=regressed, suspicions=suspicions,

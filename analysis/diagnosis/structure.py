@@ -23,7 +23,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..fitting.distributions import f_sf
+
 TOP = 3
+TREND_DEGREE = 2      # the feature-trend test: a quadratic in the feature, as the shares above
 
 
 @dataclass(frozen=True)
@@ -132,3 +135,160 @@ def structure_text(shares, top: int = TOP, unit: str = "") -> str:
         return ""
     parts = [f"{s.trend} with {s.feature} ({100 * s.share:.0f} % of it)" for s in shares[:top]]
     return "the remaining error " + ", ".join(parts)
+
+
+# -- the feature-trend test ---------------------------------------------------------------
+@dataclass(frozen=True)
+class FeatureTrend:
+    """The F test of one feature: does a quadratic in it explain part of the residuals that the
+    model's own parameters and the noise model cannot?"""
+
+    feature: str
+    F: float
+    dfn: int
+    dfd: int
+    p: float
+    share: float          # of the whitened residuals' sum of squares left by the model's Jacobian (0..1)
+    slope: float          # sign: the remaining error grows (> 0) or falls with the feature
+    unit: str = ""
+
+    @property
+    def trend(self) -> str:
+        return "grows" if self.slope > 0 else "falls"
+
+
+def _difference(m: int, order: int) -> np.ndarray:
+    """The (m - order) x m matrix of ``order``-th differences (the identity for order 0)."""
+    D = np.eye(m)
+    for _ in range(order):
+        D = D[1:] - D[:-1]
+    return D
+
+
+def _moving_mean(m: int, order: int) -> np.ndarray:
+    """The (m - order) x m matrix of centred means over order + 1 neighbours (:func:`local_differences`)."""
+    M = np.zeros((max(m - order, 0), m))
+    for i in range(M.shape[0]):
+        M[i, i:i + order + 1] = 1.0 / (order + 1)
+    return M
+
+
+def _orthonormal(X: np.ndarray, tol: float = 1e-9) -> np.ndarray:
+    """An orthonormal basis of the column space of ``X`` (columns scaled to unit norm first; singular
+    values below ``tol`` of the largest dropped)."""
+    if X.size == 0 or X.shape[1] == 0:
+        return np.zeros((X.shape[0], 0))
+    norms = np.linalg.norm(X, axis=0)
+    X = X[:, norms > 0] / norms[norms > 0]
+    if X.shape[1] == 0:
+        return np.zeros((X.shape[0], 0))
+    U, s, _ = np.linalg.svd(X, full_matrices=False)
+    return U[:, s > tol * s[0]]
+
+
+def feature_trends(experiment, model, *, features: dict | None = None) -> list[FeatureTrend]:
+    """The F test of every feature of ``experiment`` on ``model``'s residuals, smallest p first.
+
+    Within each series (outliers left out) the residuals r, the model's Jacobian J and the feature's
+    columns are taken to ``local_order``-th differences D (:func:`feature_shares`; order 0: the
+    residuals themselves) and whitened under the model's noise model, C = D R(rho) D' (R the AR(1)
+    correlation of :mod:`.whiteness`, rho the model's): u = L^-1 D r with L L' = C.  Nuisance
+    columns N: the whitened Jacobian, what the model's own parameters take up (nothing else: a
+    misfit the model cannot make, such as an offset of one series, is structure left).  Columns X:
+    the feature and its square (standardized, one coefficient for all series; centred means over
+    the differences' width; a feature constant within every series with v values: at most v - 1
+    powers).  With P the projection onto X less its part in N, and u~ = u less its part in N,
+
+        F = (|P u~|^2 / q) / ((|u~|^2 - |P u~|^2) / (m - rank N - q)),
+
+    F-distributed with (q, m - rank N - q) degrees of freedom for a right (linearized) model under
+    AR(1) noise, whatever sigma is: a declared noise level that is wrong does not change it.
+    Features that are not numbers (camera names), not finite where the residuals are used, or
+    fully taken up by N are left out; with residual blocks (``experiment.blocks``: measurements of
+    different noise) a feature is judged within the block of its first finite value.
+    """
+    feats = experiment.features(model.values, list(model.effect_objects)) if features is None else features
+    mask = np.asarray(model.mask, dtype=bool)
+    groups = np.asarray(experiment.groups)
+    r_all = np.asarray(model.residuals, dtype=float)
+    J_all = model.fit.jacobian
+    J_all = np.zeros((r_all.size, 0)) if J_all is None else np.asarray(J_all, dtype=float)
+    order = int(getattr(experiment, "local_order", 0))
+    rho = float(model.noise.rho)
+    blocks = getattr(experiment, "blocks", None)
+    units = getattr(experiment, "FEATURE_UNITS", {})
+    cache: dict[bytes, tuple] = {}
+
+    def transforms(rows: np.ndarray):
+        """Per series of ``rows``: (indices, L^-1 M); the whitened residuals; a basis of the whitened J."""
+        key = rows.tobytes()
+        if key in cache:
+            return cache[key]
+        parts, u, A = [], [], []
+        idx_all = np.flatnonzero(rows)
+        labels = list(dict.fromkeys(groups[idx_all].tolist()))
+        for g in labels:
+            ix = idx_all[groups[idx_all] == g]
+            m = ix.size
+            if m - order < 2:
+                continue
+            D = _difference(m, order)
+            R = rho ** np.abs(np.arange(m)[:, None] - np.arange(m)[None, :]) if rho > 0 else np.eye(m)
+            L = np.linalg.cholesky(D @ R @ D.T)
+            WD = np.linalg.solve(L, D)
+            WM = np.linalg.solve(L, _moving_mean(m, order))
+            parts.append((ix, WM))
+            u.append(WD @ r_all[ix])
+            A.append(WD @ J_all[ix])
+        if not parts:
+            cache[key] = None
+            return None
+        out = (parts, np.concatenate(u), _orthonormal(np.vstack(A)))
+        cache[key] = out
+        return out
+
+    results = []
+    for name, values in feats.items():
+        try:
+            x = np.asarray(values, dtype=float)
+        except (TypeError, ValueError):
+            continue
+        if x.shape != mask.shape:
+            continue
+        rows = mask & np.isfinite(x)
+        if blocks is not None and rows.any():     # one kind of measurement: one noise scale
+            b = np.asarray(blocks)
+            rows &= b == b[np.flatnonzero(rows)[0]]
+        if rows.sum() < 5 or not np.ptp(x[rows]) > 0:
+            continue
+        t = transforms(rows)
+        if t is None:
+            continue
+        parts, u, Q = t
+        z = (x - x[rows].mean()) / x[rows].std()
+        within = any(np.ptp(z[ix]) > 0 for ix, _ in parts)
+        n_values = len({float(z[ix[0]]) for ix, _ in parts})
+        degree = TREND_DEGREE if within else min(TREND_DEGREE, n_values - 1)
+        if degree < 1:
+            continue
+        X = np.column_stack([np.concatenate([WM @ (z[ix] ** k) for ix, WM in parts]) for k in range(1, degree + 1)])
+        ut = u - Q @ (Q.T @ u)
+        Xt = X - Q @ (Q.T @ X)
+        keep = np.linalg.norm(Xt, axis=0) > 1e-6 * np.maximum(np.linalg.norm(X, axis=0), 1e-300)
+        P = _orthonormal(Xt[:, keep]) if keep.any() else np.zeros((u.size, 0))
+        q, m = P.shape[1], u.size
+        dfd = m - Q.shape[1] - q
+        if q == 0 or dfd < 3:
+            continue
+        explained = P.T @ ut
+        ss_x = float(explained @ explained)
+        ss_all = float(ut @ ut)
+        if not ss_all > 0:
+            continue
+        F = (ss_x / q) / (max(ss_all - ss_x, 1e-300) / dfd)
+        fitted = P @ explained
+        slope = float(np.polyfit(X[:, 0], fitted, 1)[0]) if np.ptp(X[:, 0]) > 0 else 0.0
+        results.append(FeatureTrend(name, float(F), int(q), int(dfd), float(f_sf(F, q, dfd)), ss_x / ss_all, slope,
+                                    units.get(name, "")))
+    results.sort(key=lambda t: t.p)
+    return results

@@ -25,6 +25,14 @@ the physics is not what the effects describe.  After the ladder the final model 
   that drifts during the recording (a leaning post) is fitted by a constant offset over the whole
   recording, but not by the same offset in both halves.
 
+- ``feature_trend`` (every final model, with or without effects): the final residuals regressed on
+  each of the experiment's own features (:func:`.structure.feature_trends`: a quadratic in the
+  feature, beyond what the model's parameters take up, under the model's AR(1) noise, by an F test
+  that does not use the declared sigma); it fails when the smallest p-value is below
+  alpha / (number of features tested) (Bonferroni).  An effect outside the library that a library
+  effect nearly reproduces (a head wind taken up by a Reynolds-dependent drag) leaves residuals
+  too small for the tests of :mod:`.whiteness` yet still following speed or arc length.
+
 A failing check does not remove anything from the ladder: the diagnosis reports the effects it
 found and sets ``unexplained`` with a reason naming the effect and the check.
 """
@@ -42,10 +50,11 @@ from .whiteness import ar1_block, series
 
 @dataclass(frozen=True)
 class Suspicion:
-    """One failed check of the final model: the effect it concerns, the check and why."""
+    """One failed check of the final model: the effect it concerns ("" for the model as a whole), the
+    check and why."""
 
     effect: str
-    check: str        # "physical_range", "leave_one_out" or "split"
+    check: str        # "physical_range", "leave_one_out", "split" or "feature_trend"
     reason: str
 
     def to_dict(self) -> dict:
@@ -212,3 +221,21 @@ def _covariance(model, names) -> np.ndarray:
         if np.all(d > 0) and np.all(np.isfinite(sub)):
             return sub / np.outer(d, d) * np.outer(se, se)
     return np.diag(se ** 2)
+
+
+def trend_suspicions(experiment, model, alpha: float) -> list[Suspicion]:
+    """The ``feature_trend`` check of the final model (empty when its features cannot be had)."""
+    from .structure import feature_trends
+
+    trends = feature_trends(experiment, model)
+    if not trends:
+        return []
+    limit = alpha / len(trends)
+    t = trends[0]
+    if not t.p < limit:
+        return []
+    found = f"the effects found ({', '.join(model.effects)})" if model.effects else "the base model"
+    return [Suspicion("", "feature_trend",
+                      f"the remaining error {t.trend} with {t.feature} ({100 * t.share:.0f} % of it; F = {t.F:.1f} "
+                      f"on {t.dfn} and {t.dfd} degrees of freedom, p = {t.p:.2g} < alpha / {len(trends)} = "
+                      f"{limit:.2g}): {found} leave(s) a trend in {t.feature} that the noise does not explain")]
