@@ -304,8 +304,9 @@ class SkiLoadExperiment(Experiment):
         """Where and how each penetration was measured (the structure report's candidates,
         analysis/diagnosis/structure.py): x [m], position along the ski, the distance from the binding
         |x| [m] and the closeness to it exp(-(x / BINDING_REGION)^2) (a cause under the binding, such as a
-        binding plate, leaves a residual concentrated there), load step, Fz [N], the measured
-        penetration [m] and whether the step unloads."""
+        binding plate, leaves a residual concentrated there), load step, Fz [N], the model's
+        penetration [m] at ``values`` (not the measured one: a feature that carries the noise would
+        correlate with any residual) and whether the step unloads."""
         x = np.concatenate([self.measured_at[l][0] for l in self.measured_loads])
         step_of = {s.load: i for i, s in enumerate(self.steps)}
         Fz = {s.load: s.Fz for s in self.steps}
@@ -313,7 +314,7 @@ class SkiLoadExperiment(Experiment):
         return {"x": x, "position": (x - self.ski.x_tail) / self.ski.length, "binding_distance": np.abs(x),
                 "binding_proximity": np.exp(-(x / BINDING_REGION) ** 2),
                 "load_step": np.array([step_of[l] for l in g], dtype=float),
-                "Fz": np.array([Fz[l] for l in g]), "penetration": self.data.copy(),
+                "Fz": np.array([Fz[l] for l in g]), "penetration": self.predict(values, effects),
                 "unloading": np.array([float(self.unloading_flags[l]) for l in g])}
 
     FEATURE_UNITS = {"x": "m", "position": "-", "binding_distance": "m", "binding_proximity": "-", "load_step": "", "Fz": "N", "penetration": "m", "unloading": ""}
