@@ -31,7 +31,7 @@ from .model_fit import ModelFit, evaluate_model
 from .ranking import effect_starts, rank_effects
 from .registry import effects_for, experiment_factory, get_effect
 from .result import Diagnosis, Rung
-from .structure import feature_shares
+from .structure import FeatureShare, feature_shares, feature_trends
 from .suspicion import loo_suspicions, range_suspicions, split_suspicions, trend_suspicions
 from .whiteness import above_white_part, check_declared_noise, find_outliers, robust_sigma
 
@@ -229,6 +229,7 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     final = rungs[-1].model
     consistent, notes = final.consistent, []
     judged = final           # the model whose residuals are judged for structure left
+    trends = []
     last = rungs[-1]
     if len(rungs) > 1 and last.added and any(e.id == last.added and e.constrains for e in last.effects):
         # a restriction trades misfit for parameters by design: whether structure is left that a
@@ -264,7 +265,8 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
         # residuals too small for the whiteness tests may still follow a feature (the model the
         # consistency was judged on: a restriction's misfit is there by design)
         try:
-            suspicions = suspicions + trend_suspicions(experiment, judged, alpha)
+            trends = feature_trends(experiment, judged)
+            suspicions = suspicions + trend_suspicions(experiment, judged, alpha, trends=trends)
         except Exception as exc:      # a feature that cannot be had gives no evidence either way
             notes.append(f"the feature-trend check could not be made: {type(exc).__name__}: {exc}")
     if suspicions:
@@ -275,7 +277,11 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
         if name not in ("unexplained",):
             name = "unexplained"
     structure, regressed = [], final
-    if unexplained:     # where the remaining structure lies: the final residuals against the features
+    trended = [s for s in suspicions if s.check == "feature_trend"]
+    if trended and len(trended) == len(suspicions):
+        # the trend test's own view of the features (beyond the model's Jacobian, whitened), best first
+        structure, regressed = [FeatureShare(t.feature, t.share, t.slope, t.unit) for t in trends], judged
+    elif unexplained:     # where the remaining structure lies: the final residuals against the features
         if suspicions:  # ... or what the suspicious effects stand in for: the last rung without them
             bad = {s.effect for s in suspicions}
             regressed = next((r.model for r in reversed(rungs) if not bad & {e.id for e in r.effects}), final)

@@ -222,8 +222,9 @@ class Diagnosis:
             return (f"confounded: {row.id} helps but is not pinned down: " + "; ".join(row.confounded)
                     + (f". To separate: {hint}" if hint else ""))
         if self.verdict == "unexplained" and self.suspicions and self.final.consistent:
-            return (f"unexplained: the model with {', '.join(self.final.effects)} fits the data (error {self.base.rms:.4g} -> "
-                    f"{self.final.rms:.4g} {unit}, noise {self.noise_rms:.4g} {unit}) but look like a stand-in for "
+            which = f"the model with {', '.join(self.final.effects)}" if self.final.effects else "the base model"
+            return (f"unexplained: {which} fits the data (error {self.base.rms:.4g} -> "
+                    f"{self.final.rms:.4g} {unit}, noise {self.noise_rms:.4g} {unit}) but looks like a stand-in for "
                     "something no library effect describes: " + "; ".join(s.reason for s in self.suspicions)
                     + self.structure_text())
         if self.verdict == "unexplained":

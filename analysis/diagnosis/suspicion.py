@@ -223,19 +223,19 @@ def _covariance(model, names) -> np.ndarray:
     return np.diag(se ** 2)
 
 
-def trend_suspicions(experiment, model, alpha: float) -> list[Suspicion]:
-    """The ``feature_trend`` check of the final model (empty when its features cannot be had)."""
+def trend_suspicions(experiment, model, alpha: float, trends=None) -> list[Suspicion]:
+    """The ``feature_trend`` check of the final model (``trends``: its
+    :func:`.structure.feature_trends` when already computed; none: no feature to judge)."""
     from .structure import feature_trends
 
-    trends = feature_trends(experiment, model)
+    trends = feature_trends(experiment, model) if trends is None else trends
     if not trends:
         return []
     limit = alpha / len(trends)
     t = trends[0]
     if not t.p < limit:
         return []
-    found = f"the effects found ({', '.join(model.effects)})" if model.effects else "the base model"
     return [Suspicion("", "feature_trend",
                       f"the remaining error {t.trend} with {t.feature} ({100 * t.share:.0f} % of it; F = {t.F:.1f} "
                       f"on {t.dfn} and {t.dfd} degrees of freedom, p = {t.p:.2g} < alpha / {len(trends)} = "
-                      f"{limit:.2g}): {found} leave(s) a trend in {t.feature} that the noise does not explain")]
+                      f"{limit:.2g}): {model.label} leaves a trend in {t.feature} that the noise does not explain")]
