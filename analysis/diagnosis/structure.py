@@ -16,6 +16,12 @@ feature.
 One feature at a time, not a joint regression: along one run speed, time and position rise
 together, and the shares say which of them the residuals follow most closely, not a
 decomposition.  The shares of noise-only residuals are small (about 1/n per feature).
+
+The shares describe; :func:`feature_trends` tests.  It asks of every feature whether a quadratic
+in it explains part of the residuals beyond what the model's own parameters take up (the columns of
+its Jacobian), under the model's AR(1) noise, by an F test that does not use the declared sigma
+(:func:`.suspicion.trend_suspicions` turns the smallest p-value, Bonferroni over the features, into
+an ``unexplained`` verdict).
 """
 from __future__ import annotations
 
