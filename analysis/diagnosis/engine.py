@@ -155,7 +155,7 @@ def _check_base_misfit(experiment, base: ModelFit) -> None:
 def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[str | Effect] | None = None,
              auto: bool = True, alpha: float = 0.01, max_effects: int = 3, p_value: str = "mixture",
              bootstrap: int = 199, profiles: str = "best", correlated_noise: bool = True,
-             outliers: bool = True, feature_trend: bool = True, seed: int = 0,
+             outliers: bool = True, feature_trend: bool = False, seed: int = 0,
              progress: Callable[[str], None] | None = None) -> Diagnosis:
     """Diagnose a case folder, a loaded case or an :class:`Experiment`.
 
@@ -167,7 +167,7 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     for the "best" effect of each ranking when it is significant, "all" or "none".  ``correlated_noise``:
     allow AR(1) noise within each series.  ``outliers``: leave isolated gross errors out.
     ``feature_trend``: a final model whose residuals still follow one of the experiment's features
-    (:func:`.suspicion.trend_suspicions`) is ``unexplained``.
+    (:func:`.suspicion.trend_suspicions`) is ``unexplained`` (off by default, docs/diagnosis.md).
     """
     if p_value not in ("mixture", "bootstrap"):
         raise ValueError(f"p_value must be 'mixture' or 'bootstrap', got {p_value!r}")

@@ -72,14 +72,14 @@ def test_a_shrinking_turn_taken_for_effective_radius_is_flagged_by_the_trend(tmp
     """Radius shrinking at 3 x the noise (seed 9025): effective_radius takes up all but a misfit of
     lambda ~ 36 that follows arc length; without the check the diagnosis would name effective_radius."""
     case = _turn(tmp_path / "shrinking", "shrinking", 3.0, 9025)
-    d = diagnose(case)
+    d = diagnose(case, feature_trend=True)
     assert d.final.effects == ("effective_radius",) and d.final.consistent
     assert d.verdict == "unexplained" and d.unexplained
     (s,) = [s for s in d.suspicions if s.check == "feature_trend"]
     assert "arc_length" in s.reason or "position" in s.reason
-    assert diagnose(case, feature_trend=False).verdict == "effective_radius"
+    assert diagnose(case).verdict == "effective_radius"        # the check is off by default
 
 
 def test_a_turn_without_effect_leaves_no_trend(tmp_path):
-    d = diagnose(_turn(tmp_path / "none", None, 0.0, 5000))
+    d = diagnose(_turn(tmp_path / "none", None, 0.0, 5000), feature_trend=True)
     assert d.verdict == "none" and not d.unexplained and d.suspicions == []
