@@ -28,6 +28,9 @@ def register(subparsers) -> None:
     p.add_argument("--alpha", type=float, default=0.01, help="significance level over all effects (default 0.01)")
     p.add_argument("--white-noise", action="store_true", help="assume white noise (no AR(1) correlation)")
     p.add_argument("--keep-outliers", action="store_true", help="do not leave isolated gross errors out")
+    p.add_argument("--feature-trend", action="store_true",
+                   help="also test the final residuals for a trend in each of the experiment's features "
+                        "(docs/diagnosis.md, the feature_trend check): a trend makes the verdict unexplained")
     p.add_argument("--overwrite", action="store_true", help="replace output files skisnow did not write")
     add_parents_argument(p)
     p.add_argument("--quiet", action="store_true", help="no progress messages")
@@ -80,7 +83,8 @@ def run(args) -> int:
     try:
         d = diagnose(experiment, add=args.add, auto=not args.no_auto, alpha=args.alpha, p_value=args.p_value,
                      bootstrap=args.bootstrap, correlated_noise=not args.white_noise,
-                     outliers=not args.keep_outliers, progress=progress_printer(args.quiet))
+                     outliers=not args.keep_outliers, feature_trend=args.feature_trend,
+                     progress=progress_printer(args.quiet))
     except ModelFitError as exc:      # the base model (or an effect asked for) could not be fitted
         print(f"skisnow: error: {exc}", file=sys.stderr)
         return 1

@@ -56,3 +56,24 @@ def test_bare_skisnow_runs_the_demo_and_writes_its_report(tmp_path, monkeypatch,
     assert main(["demo", "--quiet"]) == 2
     assert "not written by skisnow diagnose" in capsys.readouterr().err
     assert demo_case().is_dir()
+
+
+def test_feature_trend_flag_turns_a_trend_left_in_the_residuals_into_unexplained(tmp_path, capsys):
+    """A turn whose radius shrinks along the track at 3 x the noise (seed 9025): effective_radius takes it
+    up all but a trend in arc length, which only --feature-trend tests (docs/diagnosis.md)."""
+    from analysis.track.benchmark_cases import SIGMA, write_noisy_case
+    from analysis.track.synthetic import value_for_strength
+
+    case = tmp_path / "shrinking"
+    value = value_for_strength("shrinking", 3.0, design=DESIGNS["sweep"], sigma=SIGMA, seed=9025)
+    write_noisy_case(case, "shrinking", value, design=DESIGNS["sweep"], kind="white", seed=9025)
+    verdicts = {}
+    for flags in ([], ["--feature-trend"]):
+        out = tmp_path / f"d{len(flags)}.json"
+        assert main(["diagnose", str(case), "--json", str(out), "--quiet", *flags]) == 0
+        doc = json.loads(out.read_text())
+        verdicts[bool(flags)] = (doc["missing_effect"], doc["unexplained"],
+                                 [s["check"] for s in doc["suspicious"]], doc["options"]["feature_trend"])
+    capsys.readouterr()
+    assert verdicts[False] == ("effective_radius", False, [], False)
+    assert verdicts[True][1:] == (True, ["feature_trend"], True)
