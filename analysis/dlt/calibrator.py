@@ -11,7 +11,8 @@ switched by options, each with its "off" default:
   fit of Eq. 1.1 under image noise;
 - ``distortion``: radial k1 (and k2) per camera, fitted jointly with every frame's DLT
   (diagnosis effect ``lens_distortion``); its centre ``centres=`` per camera, or the image
-  centre from ``image_size=``, or estimated with a prior (``centre_sd=``);
+  centre from ``image_size=``, or estimated with k under a prior (``centre_sd=``; without any
+  of the three a wide prior around the median linear principal point);
 - ``smoothing``: a :class:`~analysis.dlt.smoothing.ParameterSmoothing` of the DLT
   parameters over time (effect ``camera_motion``);
 - ``exclude``: control point ids not to use (effect ``control_point_error``);
@@ -235,9 +236,10 @@ class Calibrator:
     """Calibration of a recording (Eq. 1.3 per frame and camera, options as in the module docstring).
 
     ``centres``: distortion centre per camera (image units); default the image centre when
-    ``image_size`` (width, height) is given, else the median principal point of the camera's
-    linear calibrations if it lies within the range of its digitized points, else the middle of
-    that range.  ``centre_sd`` (image units):
+    ``image_size`` (width, height) is given, else estimated jointly with k around the median
+    principal point of the camera's linear calibrations if it lies within the range of its
+    digitized points, else around the middle of that range, with a Gaussian prior of half that
+    range (:meth:`_centre_sd`).  ``centre_sd`` (image units):
     estimate the centres jointly with k, with a Gaussian prior of this standard deviation around
     the given or default ones.  ``frame_rate`` [1/s]
     sets the time axis of the smoothing (frames when None).
@@ -333,8 +335,9 @@ class Calibrator:
         n_par = float(np.sum(lin.usable) * 11)
         if nk or self.hatze or self.refine:
             cen = np.array([centres[c] for c in obs.cameras]) if nk else None
+            sd = self._centre_sd(obs) if nk else None
             ref = refine(lin, XYZ, xy, constraint=self.hatze, n_distortion=nk, groups=cams,
-                         centres=cen, centre_sd=self.centre_sd if nk else None, sigma_px=self.sigma_px)
+                         centres=cen, centre_sd=sd, sigma_px=self.sigma_px)
             bad = lin.usable & ~ref.converged
             what = ("Hatze-constrained " if self.hatze else "") + ("joint distortion " if nk else "nonlinear ")
             for g in np.flatnonzero(bad):
@@ -350,7 +353,7 @@ class Calibrator:
             result.refinement = ref
             n_par = float(ref.n_parameters)
             if nk:
-                if ref.centres is not None and self.centre_sd is not None:
+                if ref.centres is not None and sd is not None:
                     centres = {c: ref.centres[j] for j, c in enumerate(obs.cameras)}
                 result.distortion = {c: ref.k[j] for j, c in enumerate(obs.cameras)}
                 result.centres = {c: centres[c] for c in obs.cameras}
@@ -372,8 +375,8 @@ class Calibrator:
         return result
 
     def _centres(self, obs: Observations, b_lin: np.ndarray, cams: np.ndarray) -> dict[str, np.ndarray]:
-        """Distortion centre per camera (image units): given (``centres``), else the image centre
-        (``image_size``), else the median principal point of the camera's linear calibrations when
+        """Distortion centre (or the prior mean of an estimated one) per camera (image units): given
+        (``centres``), else the image centre (``image_size``), else the median principal point of the camera's linear calibrations when
         it lies inside the range of the camera's digitized points, else the middle of that range.
         (With ten points near the image centre the linear principal point is poorly determined and
         can lie far outside the image; a centre there makes k converge to a wrong value.)"""
@@ -397,6 +400,24 @@ class Calibrator:
                 pp = np.array([np.nanmedian(u0), np.nanmedian(v0)])
                 if np.all(np.isfinite(pp)) and np.all((pp > lo) & (pp < hi)):
                     out[c] = pp
+        return out
+
+    def _centre_sd(self, obs: Observations):
+        """The prior standard deviation (image units) of the centres estimated with k: ``centre_sd``
+        when given; None (the centres held) when a centre or the image size is given; else per camera
+        half the larger side of the range of its digitized points (a prior that only keeps the centre
+        near the image where the distortion is too weak to locate it): the default centre, the median
+        linear principal point, is moved by the distortion itself (about 40 image units at k1 = -0.11
+        on a wide lens), and k1 about a centre held there comes out 8 % off."""
+        if self.centre_sd is not None:
+            return self.centre_sd
+        if self.image_size is not None or any(c in self.centres for c in obs.cameras):
+            return None
+        out = np.ones(len(obs.cameras))
+        for j in range(len(obs.cameras)):
+            xy = obs.xy[(obs.camera == j) & np.all(np.isfinite(obs.xy), axis=1)]
+            if xy.size:
+                out[j] = max(0.5 * float(np.max(np.ptp(xy, axis=0))), 1.0)
         return out
 
     def _linear_issues(self, obs, lin, frames, cams, ids_of, XYZ, mask) -> list[Issue]:

@@ -16,7 +16,7 @@ starting from the linear calibration of Eq. 1.3, optionally
   costs a few stacked 11 x 11 solves per iteration, and the covariance of the
   shared parameters follows from the same Schur complement.  The distortion
   centre is given per camera, or estimated with a Gaussian prior around a
-  given one (``centre_sd``).
+  given one (``centre_sd``; counted by its effective parameters).
 
 Work happens in each calibration's scaled frame (:mod:`.scaling`); the
 Jacobians are exact (complex step).  Convergence is judged per frame and per
@@ -54,7 +54,9 @@ class Refinement:
     distortion centres in image units (fitted when estimated; None without
     distortion), ``centre_covariance`` (G, 2, 2) when estimated; ``dropped``
     (N,) the calibrations that did not converge and were left out of their
-    camera's fit (a subset of ``~converged``).
+    camera's fit (a subset of ``~converged``).  ``n_parameters`` counts an estimated centre
+    by its effective parameters under the prior, 2 - tr(posterior / prior covariance) per camera
+    (0 where the distortion is too weak to locate it, 2 where the data fix it).
     """
 
     b: np.ndarray
@@ -66,7 +68,7 @@ class Refinement:
     sigma: float
     iterations: int
     n_observations: int
-    n_parameters: int
+    n_parameters: float
     constraint: bool
     notes: list[str] = field(default_factory=list)
     centres: np.ndarray | None = None
@@ -360,13 +362,13 @@ def refine(lin: Calibrations, XYZ: np.ndarray, xy: np.ndarray, *, constraint: bo
     k = theta[:, :nk]
     c_fit = theta[:, nk:nk + 2] if est_c else (c0 if nk else None)
     n_obs = int(2 * m[converged].sum())
-    n_par = int(11 * converged.sum() - (converged.sum() if constraint else 0) + G * ns)
     r = r[:, :2 * P]                               # image residuals (prior rows left out)
     rss = float(np.sum(r[converged] ** 2))
-    dof = n_obs - n_par
+    dof = n_obs - int(11 * converged.sum() - (converged.sum() if constraint else 0) + G * ns)
     sigma = sigma_px if sigma_px is not None else (np.sqrt(rss / dof) if dof > 0 else float("nan"))
     cov = np.full((G, nk, nk), np.nan)
     ccov = np.full((G, 2, 2), np.nan) if est_c else None
+    edf_c = np.full(G, 2.0)
     if ns and S is not None:
         with np.errstate(invalid="ignore"):
             good = np.all(np.isfinite(S), axis=(1, 2)) & np.all(np.isfinite(theta), axis=1) & \
@@ -376,6 +378,11 @@ def refine(lin: Calibrations, XYZ: np.ndarray, xy: np.ndarray, *, constraint: bo
                 cov[good] = full[:, :nk, :nk]
                 if est_c:
                     ccov[good] = full[:, nk:, nk:]
+                    # effective parameters of a centre under its prior: 2 - tr(posterior / prior covariance)
+                    Sinv = np.linalg.inv(S[good])[:, nk:, nk:]
+                    edf_c[good] = 2.0 - (prior_sigma / sd[good]) ** 2 * np.trace(Sinv, axis1=1, axis2=2)
+    n_par = float(11 * converged.sum() - (converged.sum() if constraint else 0) + G * nk
+                  + (float(np.sum(np.clip(edf_c, 0.0, 2.0))) if est_c else 0.0))
 
     b_s = np.full((N, 11), np.nan)
     b_s[use[converged]] = b[converged]

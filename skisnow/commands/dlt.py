@@ -62,8 +62,8 @@ def _calibration_options(p: argparse.ArgumentParser) -> None:
                    help="fit radial lens distortion per camera, shared by its frames, jointly with every frame's DLT")
     g.add_argument("--centre", action="append", metavar="CAM=X,Y",
                    help="distortion centre of a camera in image units, repeatable (default: the image centre "
-                        "with --image-size; else the camera's median DLT principal point if it lies within "
-                        "the range of its digitized points, else the middle of that range)")
+                        "with --image-size; else estimated with k around the camera's median DLT principal "
+                        "point, prior SD half the range of its digitized points; docs/dlt.md)")
     g.add_argument("--image-size", metavar="W,H",
                    help="image width and height in image units: the distortion centre defaults to W/2, H/2")
     g.add_argument("--centre-sd", type=float, metavar="PX",

@@ -8,6 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from scipy.stats import chi2
 
 from analysis.cases import load_case
 from analysis.dlt import independent as ind
@@ -107,9 +108,30 @@ def test_lens_distortion_is_named_and_a_null_case_names_nothing():
     assert n["missing_effect"] is None and n["role"] == "none" and n["true_sigma"] == 0.5
 
 
-@pytest.mark.xfail(strict=True, reason="the distortion centre defaults to the median principal point of the "
-                   "linear calibrations, which the distortion itself moves (by about 40 image units at k1 = -0.11): k1 comes "
-                   "out 8 % off and structure remains")
 def test_strong_lens_distortion_is_named():
+    """At real strength (k1 = -0.11): the distortion moves the linear principal point by about 40 image
+    units, so the centre is estimated with k (Calibrator._centre_sd)."""
     r = _run({"effect": "lens_distortion", "value": -0.11, "noise_kind": "white", "seed": 31, "n_frames": 12})
     assert r["strength"] > 2.5 and r["verdict"] == "lens_distortion" and r["covered"]
+
+
+@pytest.mark.parametrize("k1", [-0.1, -0.2, -0.3])
+def test_the_centre_and_k1_of_a_brown_conrady_lens_are_recovered(tmp_path, k1):
+    """Without a given centre or image size the distortion centre is estimated with k1: on the independent
+    lens (principal point at the image centre, (500, 375)) the centre lands inside the 99.9 % ellipse of its
+    own covariance and within 25 image units (its standard error is 14 in x at k1 = -0.1 on 12 frames, 1-2 at
+    -0.3), and k1 inside its 95 % interval; the median linear principal point is 40-190 image units off."""
+    from dataclasses import replace
+
+    from analysis.dlt.calibrator import Calibrator
+    from analysis.dlt.case_io import read_dlt_case
+
+    scene = replace(ind.SCENES["wide"], n_frames=12)
+    folder = ind.write_independent_case(tmp_path / "case", scene, ind.Truth(k1=k1), noise_kind="white", seed=31)
+    cal = Calibrator(distortion="k1", refine=True, sigma_px=scene.sigma).fit(read_dlt_case(folder).observations)
+    for j, cam in enumerate(scene.cameras):
+        d = cal.centres[cam] - [scene.width / 2, scene.height / 2]
+        assert d @ np.linalg.solve(cal.refinement.centre_covariance[j], d) < chi2.ppf(0.999, 2)
+        assert np.linalg.norm(d) < 25.0
+        lo, hi = cal.parameters[f"k1[{cam}]"].ci95
+        assert lo < k1 < hi
