@@ -41,6 +41,11 @@ and may implement:
   (default ``model_error``; ski_load measures it against a mesh twice as fine);
 - ``physical_range(effect, name, values)``: the physical range of an effect's parameter for
   this data (a drag crisis within the speeds the run covers); default the effect's declared one;
+- ``residual_share()``: per residual component the share 1 - h_ii of the noise variance the base
+  model's residual keeps (h its leverage), when the base model has so many local parameters that its
+  residuals are noticeably smaller than the noise (11 per frame and camera of a DLT): the model-free
+  noise estimate of the declared-noise check is taken from the residuals divided by its square root
+  (default None: the leverage is negligible);
 - ``checks(values, effects)``: measured quantities the model does not fit but
   predicts (the edging torque of a ski), as rows for the report;
 - ``blocks``: a label per residual component when the residuals are measurements of
@@ -176,6 +181,10 @@ class Experiment:
 
     def group_label(self, group) -> str:
         return f"{self.series_name} {group}"
+
+    def residual_share(self) -> np.ndarray | None:
+        """Per component 1 - leverage of the base model (module docstring); None: all near 1."""
+        return None
 
     def describe(self) -> str:
         return f"{self.kind} '{self.title or self.source}'"

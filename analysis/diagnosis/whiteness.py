@@ -47,9 +47,16 @@ def series(groups: np.ndarray, mask: np.ndarray | None = None) -> list[np.ndarra
     """Index arrays of each series (consecutive equal group labels keep their order)."""
     groups = np.asarray(groups)
     idx = np.arange(groups.size) if mask is None else np.flatnonzero(mask)
+    lab = groups[idx]
+    if lab.dtype.kind in "iubU" or (lab.dtype.kind == "f" and not np.any(np.isnan(lab))):
+        # sorted once (thousands of short series: a DLT recording's tracks), in order of first appearance
+        _, first, inv = np.unique(lab, return_index=True, return_inverse=True)
+        inv = inv.reshape(-1)
+        parts = np.split(idx[np.argsort(inv, kind="stable")], np.cumsum(np.bincount(inv))[:-1])
+        return [parts[k] for k in np.argsort(first, kind="stable")]
     out = []
-    for g in dict.fromkeys(groups[idx].tolist()):
-        out.append(idx[groups[idx] == g])
+    for g in dict.fromkeys(lab.tolist()):
+        out.append(idx[lab == g])
     return out
 
 
@@ -199,6 +206,45 @@ def _local_deviation(x: np.ndarray, j: int, keep: np.ndarray, window: int) -> fl
     return abs(x[j] - pred) / math.sqrt(1.0 + lev)
 
 
+def _local_deviations(x: np.ndarray, keep: np.ndarray, window: int) -> np.ndarray:
+    """:func:`_local_deviation` of every kept point of one series at once (0 for the others): the same
+    neighbours, fits and choice among them, the least-squares fits batched through their normal
+    equations (a series of thousands of short tracks costs a few array operations per pass)."""
+    m = x.size
+    out = np.zeros(m)
+    kept = np.flatnonzero(keep)
+    if kept.size < 6:             # each point needs 5 kept others
+        return out
+    js = kept
+    k = min(2 * window, kept.size - 1)
+    # the 2 window nearest kept neighbours of every point (stable by distance, as _local_deviation)
+    others = np.broadcast_to(kept, (js.size, kept.size))
+    dist = np.where(others == js[:, None], np.iinfo(np.int64).max, np.abs(others - js[:, None]))
+    order = np.argsort(dist, axis=1, kind="stable")[:, :k]
+    idx = np.take_along_axis(others, order, axis=1)                     # (J, k)
+    t = (idx - js[:, None]).astype(float)
+    y = x[idx]
+    best_rss = best_pred = best_lev = None
+    for drop in range(-1, k):
+        use = np.ones(k, dtype=bool) if drop < 0 else np.arange(k) != drop
+        tt, yy = t[:, use], y[:, use]
+        X = np.stack([np.ones_like(tt), tt, tt * tt], axis=-1)          # (J, n, 3)
+        A = np.einsum("jni,jnk->jik", X, X)
+        P = np.linalg.pinv(A)
+        coef = np.einsum("jik,jnk,jn->ji", P, X, yy)
+        res = yy - np.einsum("jni,ji->jn", X, coef)
+        rss = np.sum(res * res, axis=1) / max(int(use.sum()) - 3, 1)
+        if best_rss is None:
+            best_rss, best_pred, best_lev = rss, coef[:, 0], P[:, 0, 0]
+            continue
+        better = rss < best_rss * 0.5
+        best_rss = np.where(better, rss, best_rss)
+        best_pred = np.where(better, coef[:, 0], best_pred)
+        best_lev = np.where(better, P[:, 0, 0], best_lev)
+    out[js] = np.abs(x[js] - best_pred) / np.sqrt(1.0 + best_lev)
+    return out
+
+
 def find_outliers(r, groups, sigma: float, *, threshold: float = 5.0, window: int = 3,
                   known: np.ndarray | None = None, ordered: bool = True) -> np.ndarray:
     """Mask of isolated gross errors: points farther than ``threshold`` sigma from a local
@@ -224,7 +270,7 @@ def find_outliers(r, groups, sigma: float, *, threshold: float = 5.0, window: in
         x = r[ix]
         keep = ~flag[ix]
         while keep.sum() > 5:
-            dev = np.array([_local_deviation(x, j, keep, window) if keep[j] else 0.0 for j in range(x.size)])
+            dev = _local_deviations(x, keep, window)
             j = int(np.argmax(dev))
             if dev[j] <= threshold * sigma:
                 break

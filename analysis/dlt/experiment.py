@@ -70,7 +70,9 @@ class DLTExperiment(Experiment):
     series_name = "camera frame"
     order_feature = "point"
     effect_class = DLTEffect
-    ordered = False      # the control points of a frame have no natural order
+    #: the control points' residuals lie in series along each point's track (module docstring); the
+    #: landmark block's whitening mixes the points of a frame, so each of its components is a series of one
+    ordered = True
     FEATURE_UNITS = {"image_radius": "image units", "radius_norm": "focal lengths", "frame": "", "point": "",
                      "camera": "", "component": "", "speed": "m/s"}
 
@@ -126,7 +128,10 @@ class DLTExperiment(Experiment):
                 speed = np.full(lm_frames.size, np.nan)
         m = lm_frames.size
         C = len(observations.cameras)
-        self._groups = np.concatenate([np.repeat(cam_i * span + frames, 2), C * span + lm_frames])
+        self._slot = cam_i * span + frames           # the (camera, frame) of every control point row
+        self._groups, self._labels = _track_series(cam_i, np.array([id_code[p] for _, _, p in self._rows]),
+                                                   frames, lm_frames)
+        self._share = np.concatenate([np.repeat(_residual_share(self._slot), 2), np.ones(lm_frames.size)])
         self.blocks = (np.array([CONTROL_BLOCK] * (2 * n) + [LANDMARK_BLOCK] * m, dtype=object) if m else None)
         nan = np.full(m, np.nan)
         self._frame = np.concatenate([np.repeat(frames, 2), lm_frames]).astype(float)
@@ -269,9 +274,17 @@ class DLTExperiment(Experiment):
         return self._groups
 
     def group_label(self, group) -> str:
-        g = int(group)
-        c = g // self._span
-        return f"{self.obs.cameras[c] if c < len(self.obs.cameras) else 'landmarks'} frame {g % self._span}"
+        kind, cam, point, comp, first, last = self._labels[int(group)]
+        if kind == "landmarks":
+            return f"landmarks frame {first}"
+        frames = f"frame {first}" if first == last else f"frames {first}-{last}"
+        return f"{self.obs.cameras[cam]} {self.obs.ids[point]} {'xy'[comp]}, {frames}"
+
+    def residual_share(self) -> np.ndarray:
+        """Per residual component the share 1 - h of the noise variance the base model's residual keeps:
+        the 11 parameters of a frame and camera take 11 / (2 n) of each of its n control points' 2
+        components (the mean leverage); the whitened landmark components keep all of it."""
+        return self._share
 
     def base_parameters(self):
         return []
@@ -331,7 +344,7 @@ class DLTExperiment(Experiment):
             out = (w[:self._n_control].reshape(-1, 2) == 0).any(axis=1)
             # an outlier is not left out where its frame would keep fewer than 7 control points
             # (6 for the calibration and one that control_point_error may take out)
-            slot = self._groups[:self._n_control:2]
+            slot = self._slot
             for g in np.unique(slot[out]):
                 in_slot = slot == g
                 if np.sum(in_slot & ~out) < 7:
@@ -573,6 +586,38 @@ class DLTExperiment(Experiment):
             return np.zeros(2)
         u0, v0, *_ = pinhole(b)
         return np.array([np.median(u0), np.median(v0)])
+
+
+def _track_series(cam, point, frames, lm_frames) -> tuple[np.ndarray, list[tuple]]:
+    """Series labels of the residual components and what each label is.  Control point rows (sorted by
+    camera, frame, point; x and y in turn): one series per camera, point, component and run of
+    consecutive frames, in frame order (the noise of a digitized point may be correlated along its track,
+    over frames); each landmark component a series of its own (their whitening mixes a frame's points)."""
+    n = cam.size
+    key = np.lexsort((frames, point, cam))
+    run = np.zeros(n, dtype=int)
+    new = np.ones(n, dtype=bool)
+    if n > 1:
+        c, p, f = cam[key], point[key], frames[key]
+        new[1:] = (c[1:] != c[:-1]) | (p[1:] != p[:-1]) | (f[1:] != f[:-1] + 1)
+    run[key] = np.cumsum(new) - 1
+    labels: list[tuple] = []
+    for r in range(int(run.max()) + 1 if n else 0):
+        rows = np.flatnonzero(run == r)
+        for comp in (0, 1):
+            labels.append(("control", int(cam[rows[0]]), int(point[rows[0]]), comp, int(frames[rows].min()),
+                           int(frames[rows].max())))
+    control = np.stack([2 * run, 2 * run + 1], axis=1).reshape(-1)
+    lm = len(labels) + np.arange(lm_frames.size)
+    labels += [("landmarks", -1, -1, -1, int(f), int(f)) for f in lm_frames]
+    return np.concatenate([control, lm]).astype(int), labels
+
+
+def _residual_share(slot: np.ndarray) -> np.ndarray:
+    """1 - 11 / (2 n) per control point component (n the control points of its frame and camera)."""
+    _, inv, counts = np.unique(slot, return_inverse=True, return_counts=True)
+    share = np.clip(1.0 - 11.0 / (2.0 * counts[inv]), 0.05, 1.0)
+    return share
 
 
 def register() -> None:

@@ -177,3 +177,29 @@ def test_three_gross_errors_a_few_points_apart_are_found_without_an_innocent_nei
         r[[7, 12, 15]] += [-10.0, 10.0, 10.0]
         wrong += list(np.flatnonzero(find_outliers(r, np.zeros(24, int), 1.0))) != [7, 12, 15]
     assert wrong <= 3
+
+
+def test_the_batched_local_deviations_equal_the_point_by_point_ones():
+    from analysis.diagnosis.whiteness import _local_deviation, _local_deviations
+
+    rng = np.random.default_rng(1)
+    for _ in range(200):
+        m = int(rng.integers(1, 30))
+        x = rng.standard_normal(m) + (rng.random(m) < 0.1) * 10.0
+        keep = rng.random(m) < 0.85
+        one = np.array([_local_deviation(x, j, keep, 3) if keep[j] else 0.0 for j in range(m)])
+        assert np.allclose(_local_deviations(x, keep, 3), one, rtol=1e-9, atol=1e-9)
+
+
+def test_series_keep_the_order_of_first_appearance_and_within_each_series():
+    from analysis.diagnosis.whiteness import series
+
+    rng = np.random.default_rng(0)
+    for t in range(300):
+        g = rng.integers(0, 6, int(rng.integers(0, 40)))
+        g = (g, g.astype(float), np.array([f"s{v}" for v in g]), g.astype(object))[t % 4]
+        m = rng.random(g.size) < 0.7 if t % 2 else None
+        idx = np.arange(g.size) if m is None else np.flatnonzero(m)
+        want = [idx[g[idx] == v] for v in dict.fromkeys(g[idx].tolist())]
+        got = series(g, m)
+        assert len(got) == len(want) and all(np.array_equal(a, b) for a, b in zip(got, want))

@@ -38,9 +38,26 @@ def test_residuals_are_the_calibrators_in_series_order():
     views, _ = exp.reprojection([])
     assert fit.n == nc + len(views) and fit.extra["n_parameters"] == cal.n_parameters
     assert list(exp.blocks[:nc]) == ["control points"] * nc and set(exp.blocks[nc:]) == {"landmarks"}
-    # series (camera, frame) in order, x and y of one point next to each other
-    g = exp.groups[:nc]
-    assert np.all(g[::2] == g[1::2]) and np.all(np.diff(g) >= 0)
+    # series along the tracks: one camera, point and component each, over consecutive frames in order;
+    # each landmark component a series of its own
+    from analysis.diagnosis.whiteness import series
+
+    feats = exp.features({}, [])
+    parts = series(exp.groups)
+    control = [ix for ix in parts if ix[0] < nc]
+    assert all(ix.max() < nc for ix in control) and sum(ix.size for ix in control) == nc
+    for ix in control:
+        for name in ("camera", "point", "component"):
+            assert np.all(feats[name][ix] == feats[name][ix[0]])
+        assert np.all(np.diff(feats["frame"][ix]) == 1)
+    assert len(parts) - len(control) == len(views)
+    # a track is cut where the point was not digitized (or not calibrated) in a frame
+    key = np.stack([feats[n][:nc] for n in ("camera", "point", "component")], axis=1)
+    pieces = 0
+    for k in np.unique(key, axis=0):
+        f = np.sort(feats["frame"][:nc][np.all(key == k, axis=1)])
+        pieces += 1 + int(np.sum(np.diff(f) > 1))
+    assert len(control) == pieces
     lens = get_effect("lens_distortion")
     k = exp.fit([lens]).parameters
     ref = Calibrator(sigma_px=0.5, frame_rate=50.0, refine=True, distortion="k1").fit(exp.obs).parameters
