@@ -68,6 +68,16 @@ def _outliers(experiment, residuals, groups, flagged) -> np.ndarray:
     return out if out.sum() <= max(OUTLIER_FEW, _share(experiment) * out.size) else flagged
 
 
+def _to_noise(experiment, residuals) -> tuple[np.ndarray, np.ndarray | None]:
+    """Residuals of a base model with many local parameters scaled back to the noise, r / sqrt(1 - h)
+    (:meth:`~analysis.diagnosis.experiment.Experiment.residual_share`; the residuals as they are when the
+    experiment gives none), and the share."""
+    share = getattr(experiment, "residual_share", lambda: None)()
+    if share is None:
+        return np.asarray(residuals, dtype=float), None
+    return np.asarray(residuals, dtype=float) / np.sqrt(np.asarray(share, dtype=float)), share
+
+
 def _share(experiment) -> float:
     return OUTLIER_SHARE if getattr(experiment, "ordered", True) else OUTLIER_SHARE_UNORDERED
 
@@ -191,13 +201,11 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     base = evaluate_model(experiment, [], **options)
     _check_base_misfit(experiment, base)
     noise_check = None
-    share = getattr(experiment, "residual_share", lambda: None)()
-    # residuals of a base model with many local parameters, scaled back to the noise (Experiment.residual_share)
-    scale = 1.0 if share is None else np.sqrt(np.asarray(share, dtype=float))
     if experiment.sigma is not None and getattr(experiment, "ordered", True):
         # a declared noise level that is too low makes every effect look significant: judged first,
         # without a model (the white part of the residuals), and the diagnosis then estimates sigma
-        noise_check = check_declared_noise(base.residuals / scale, groups, experiment.sigma,
+        scaled, share = _to_noise(experiment, base.residuals)
+        noise_check = check_declared_noise(scaled, groups, experiment.sigma,
                                            n_parameters=base.n_parameters if share is None else 0.0, alpha=alpha)
         if noise_check.misdeclared:
             say(f"the residuals' white noise is {noise_check.ratio:.2g} x the declared sigma: estimating sigma")
@@ -240,7 +248,8 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
                          f"'unexplained' is judged on {rungs[-2].model.label}")
     if consistent and noise_check is not None and noise_check.misdeclared:
         eps = float(experiment.numerical_error(final.values, list(rungs[-1].effects)))
-        excess = above_white_part(final.residuals / scale, final.mask, noise_check, alpha, model_error=eps)
+        excess = above_white_part(_to_noise(experiment, final.residuals)[0], final.mask, noise_check, alpha,
+                                  model_error=eps)
         if excess:
             consistent = False
             notes.append(excess)

@@ -45,6 +45,7 @@ from scipy.optimize import least_squares, minimize_scalar
 from ..cases import Case
 from ..diagnosis import apply_effects, register_effect, register_experiment
 from ..diagnosis.experiment import Experiment
+from ..diagnosis.whiteness import ar1_block, fit_noise, series
 from ..fitting import Estimate, FitError, FitResult
 from .calibrator import Calibrator
 from .case_io import read_dlt_case
@@ -129,8 +130,10 @@ class DLTExperiment(Experiment):
         m = lm_frames.size
         C = len(observations.cameras)
         self._slot = cam_i * span + frames           # the (camera, frame) of every control point row
+        lm = (np.zeros((3, 0), dtype=int) if self._whitening is None else
+              np.stack([self._whitening.point, self._whitening.column, self._whitening.cameras_seen]))
         self._groups, self._labels = _track_series(cam_i, np.array([id_code[p] for _, _, p in self._rows]),
-                                                   frames, lm_frames)
+                                                   frames, lm_frames, *lm)
         self._share = np.concatenate([np.repeat(_residual_share(self._slot), 2), np.ones(lm_frames.size)])
         self.blocks = (np.array([CONTROL_BLOCK] * (2 * n) + [LANDMARK_BLOCK] * m, dtype=object) if m else None)
         nan = np.full(m, np.nan)
@@ -231,8 +234,19 @@ class DLTExperiment(Experiment):
         J = res.jac
         n = int(np.sum(w > 0)) if w is not None else J.shape[0]
         s = self.sigma or math.sqrt(2.0 * res.cost / max(n - k, 1))
+        # the sandwich under the AR(1) noise model along the landmark tracks, its coefficient estimated
+        # from this fit's landmark residuals (as the engine does for a fit with a Jacobian)
+        groups = self._groups[self._n_control:]
+        used = np.ones(J.shape[0], dtype=bool) if w is None else w > 0
+        rho = fit_noise(fun(res.x), groups, sigma=s, mask=used).rho
         try:
-            cov = s * s * np.linalg.inv(J.T @ J)
+            P = np.linalg.pinv(J[used])
+            pos = np.cumsum(used) - 1
+            cov = np.zeros((k, k))
+            for ix in series(groups, used):
+                Pg = P[:, pos[ix]]
+                cov += Pg @ (ar1_block(ix.size, rho) if rho > 0 else np.eye(ix.size)) @ Pg.T
+            cov *= s * s
         except np.linalg.LinAlgError:
             cov = np.full((k, k), np.inf)
         return np.concatenate([[0.0], res.x]), cov, [f"dt[{c}]" for c in cams[1:]]
@@ -275,9 +289,9 @@ class DLTExperiment(Experiment):
 
     def group_label(self, group) -> str:
         kind, cam, point, comp, first, last = self._labels[int(group)]
-        if kind == "landmarks":
-            return f"landmarks frame {first}"
         frames = f"frame {first}" if first == last else f"frames {first}-{last}"
+        if kind == "landmarks":
+            return f"{self.obs.ids[point]} reprojection component {comp + 1}, {frames}"
         return f"{self.obs.cameras[cam]} {self.obs.ids[point]} {'xy'[comp]}, {frames}"
 
     def residual_share(self) -> np.ndarray:
@@ -588,28 +602,42 @@ class DLTExperiment(Experiment):
         return np.array([np.median(u0), np.median(v0)])
 
 
-def _track_series(cam, point, frames, lm_frames) -> tuple[np.ndarray, list[tuple]]:
-    """Series labels of the residual components and what each label is.  Control point rows (sorted by
-    camera, frame, point; x and y in turn): one series per camera, point, component and run of
-    consecutive frames, in frame order (the noise of a digitized point may be correlated along its track,
-    over frames); each landmark component a series of its own (their whitening mixes a frame's points)."""
-    n = cam.size
-    key = np.lexsort((frames, point, cam))
-    run = np.zeros(n, dtype=int)
+def _runs(keys: tuple[np.ndarray, ...], frames: np.ndarray) -> np.ndarray:
+    """A run number per row: rows with equal ``keys`` over consecutive frames share one."""
+    n = frames.size
+    if n == 0:
+        return np.zeros(0, dtype=int)
+    order = np.lexsort((frames,) + tuple(keys[::-1]))
     new = np.ones(n, dtype=bool)
-    if n > 1:
-        c, p, f = cam[key], point[key], frames[key]
-        new[1:] = (c[1:] != c[:-1]) | (p[1:] != p[:-1]) | (f[1:] != f[:-1] + 1)
-    run[key] = np.cumsum(new) - 1
+    same = np.ones(n - 1, dtype=bool)
+    for k in keys:
+        same &= k[order][1:] == k[order][:-1]
+    new[1:] = ~(same & (frames[order][1:] == frames[order][:-1] + 1))
+    run = np.zeros(n, dtype=int)
+    run[order] = np.cumsum(new) - 1
+    return run
+
+
+def _track_series(cam, point, frames, lm_frames, lm_point, lm_column, lm_cameras) -> tuple[np.ndarray, list[tuple]]:
+    """Series labels of the residual components and what each label is: the control point rows (sorted by
+    camera, frame, point; x and y in turn) in one series per camera, point, component and run of
+    consecutive frames; the whitened landmark components (sorted by frame, point) in one series per point,
+    component of its 2k - 3, cameras seeing it and run of consecutive frames.  Each series in frame order
+    (the noise of a digitized point may be correlated along its track)."""
+    run = _runs((cam, point), frames)
     labels: list[tuple] = []
-    for r in range(int(run.max()) + 1 if n else 0):
+    for r in range(int(run.max()) + 1 if run.size else 0):
         rows = np.flatnonzero(run == r)
         for comp in (0, 1):
             labels.append(("control", int(cam[rows[0]]), int(point[rows[0]]), comp, int(frames[rows].min()),
                            int(frames[rows].max())))
     control = np.stack([2 * run, 2 * run + 1], axis=1).reshape(-1)
-    lm = len(labels) + np.arange(lm_frames.size)
-    labels += [("landmarks", -1, -1, -1, int(f), int(f)) for f in lm_frames]
+    lm_run = _runs((lm_point, lm_column, lm_cameras), lm_frames)
+    for r in range(int(lm_run.max()) + 1 if lm_run.size else 0):
+        rows = np.flatnonzero(lm_run == r)
+        labels.append(("landmarks", -1, int(lm_point[rows[0]]), int(lm_column[rows[0]]),
+                       int(lm_frames[rows].min()), int(lm_frames[rows].max())))
+    lm = 2 * (int(run.max()) + 1 if run.size else 0) + lm_run
     return np.concatenate([control, lm]).astype(int), labels
 
 

@@ -18,10 +18,13 @@ points), the residuals r of all points of the frame have to first order
 with J_i = dx/dX (2k x 3) the reconstruction's Jacobian of point i and G = dx/db (all points of
 the frame against the eleven parameters of each camera).  The calibration error of a camera is
 shared by all points of its frame, so the frame is whitened as a whole: :class:`Whitening` keeps
-W_f = Lambda^-1/2 U' of the sum_i (2k_i - 3) non-zero eigenpairs of Cov r / sigma^2, and z = W r
-has independent components of variance sigma^2 when the model holds (the three coordinates of
-each reconstruction taken out).  Two cameras leave one component per point and frame: the
-disagreement across the epipolar lines.  Calibrations of different frames are independent (the
+W_f = L^-1 B' with B = blockdiag(B_i), B_i an orthonormal basis of the range of I - P_i (2k_i - 3
+columns, turned to the nearest of the point's basis in its previous frame), and L L' = B' Cov r B /
+sigma^2 (Cholesky); z = W r has independent components of variance sigma^2 when the model holds
+(the three coordinates of each reconstruction taken out), and each component belongs to one point
+(its own residual less what the earlier points of the frame predict of it through the shared
+calibration errors), so that the components of a point form a series along its track.  Two cameras
+leave one component per point and frame: the disagreement across the epipolar lines.  Calibrations of different frames are independent (the
 base model calibrates every frame on its own).
 
 :func:`point_views` gathers the observations; :func:`reproject` reconstructs them, optionally
@@ -207,7 +210,8 @@ def calibration_normals(obs: Observations, calibration, origin: np.ndarray) -> n
 class Whitening:
     """The frame-wise whitening z = W_f r of the module docstring, fixed at one calibration.
 
-    ``frame`` (M,) is the frame of every component; :meth:`apply` maps residuals (N, K, 2) to
+    ``frame``, ``point`` (id code), ``column`` (which of the point's 2k - 3) and ``cameras_seen`` (a bit
+    per camera) (M,) say what every component is; :meth:`apply` maps residuals (N, K, 2) to
     z (M,) (NaN where a residual is missing), :meth:`residuals_of` maps z back to the residuals
     of least norm that give it (for simulated data).
     """
@@ -227,7 +231,8 @@ class Whitening:
         Q = (np.eye(2 * K) - J @ np.linalg.pinv(J)) * m2[:, :, None] * m2[:, None, :]
         Gb = np.where(views.mask[..., None, None], Jb, 0.0)                # (N, K, 2, 11)
         self.blocks: list[tuple[np.ndarray, np.ndarray]] = []      # (flat indices into (N, K, 2), W_f)
-        frames = []
+        frames, points, columns, patterns = [], [], [], []
+        previous: dict = {}           # (point, cameras) -> (frame, basis) of its last frame
         for f in np.unique(views.frame):
             rows = np.flatnonzero((views.frame == f) & ok)
             if rows.size == 0:
@@ -249,15 +254,39 @@ class Whitening:
             G = G.reshape(n * 2 * K, K * 11)
             S = Qf @ (np.eye(n * 2 * K) + G @ Ninv.reshape(K * 11, K * 11) @ G.T) @ Qf.T
             seen = np.flatnonzero(m2[rows].reshape(-1))
-            S = S[np.ix_(seen, seen)]
-            lam, U = np.linalg.eigh(0.5 * (S + S.T))
-            M = int(np.sum(views.n_components[rows]))
-            lam, U = lam[::-1][:M], U[:, ::-1][:, :M]
+            # per point an orthonormal basis of the range of I - P_i (2k - 3 columns), turned to the
+            # nearest of its basis in the point's previous frame (the same cameras): a component then
+            # means the same from frame to frame, and the components form series along the tracks
+            B = np.zeros((n * 2 * K, int(np.sum(views.n_components[rows]))))
+            col = 0
+            for a, i in enumerate(rows):
+                dims = np.flatnonzero(m2[i])
+                lam_q, V = np.linalg.eigh(Q[i][np.ix_(dims, dims)])
+                Bi = V[:, ::-1][:, :int(views.n_components[i])]
+                key = (int(views.point[i]), tuple(views.mask[i]))
+                before = previous.get(key)
+                if before is not None and before[0] == int(f) - 1:
+                    U_, _, Vt = np.linalg.svd(Bi.T @ before[1])
+                    Bi = Bi @ (U_ @ Vt)
+                else:                       # a track's first frame: each column's largest entry positive
+                    Bi = Bi * np.where(Bi[np.argmax(np.abs(Bi), axis=0), np.arange(Bi.shape[1])] < 0, -1.0, 1.0)
+                previous[key] = (int(f), Bi)
+                B[a * 2 * K + dims, col:col + Bi.shape[1]] = Bi
+                points.append(np.full(Bi.shape[1], int(views.point[i])))
+                columns.append(np.arange(Bi.shape[1]))
+                patterns.append(np.full(Bi.shape[1], int(np.sum(views.mask[i] * 2 ** np.arange(K)))))
+                col += Bi.shape[1]
+            # z = L^-1 B' r with L L' = B' S B: independent, unit variance (S = B (B' S B) B')
+            L = np.linalg.cholesky(0.5 * (B.T @ S @ B + (B.T @ S @ B).T))
+            W = np.linalg.solve(L, B.T)[:, seen]
             flat = (rows[:, None] * 2 * K + np.arange(2 * K)[None, :]).reshape(-1)[seen]
-            self.blocks.append((flat, U.T / np.sqrt(lam)[:, None]))
-            frames.append(np.full(M, f))
+            self.blocks.append((flat, W))
+            frames.append(np.full(W.shape[0], f))
         self.shape = (N, K, 2)
         self.frame = np.concatenate(frames) if frames else np.zeros(0, dtype=int)
+        self.point = np.concatenate(points) if points else np.zeros(0, dtype=int)
+        self.column = np.concatenate(columns) if columns else np.zeros(0, dtype=int)
+        self.cameras_seen = np.concatenate(patterns) if patterns else np.zeros(0, dtype=int)
 
     def __len__(self) -> int:
         return int(self.frame.size)

@@ -39,7 +39,7 @@ def test_residuals_are_the_calibrators_in_series_order():
     assert fit.n == nc + len(views) and fit.extra["n_parameters"] == cal.n_parameters
     assert list(exp.blocks[:nc]) == ["control points"] * nc and set(exp.blocks[nc:]) == {"landmarks"}
     # series along the tracks: one camera, point and component each, over consecutive frames in order;
-    # each landmark component a series of its own
+    # the whitened landmark components: one point and component each, over consecutive frames
     from analysis.diagnosis.whiteness import series
 
     feats = exp.features({}, [])
@@ -50,7 +50,13 @@ def test_residuals_are_the_calibrators_in_series_order():
         for name in ("camera", "point", "component"):
             assert np.all(feats[name][ix] == feats[name][ix[0]])
         assert np.all(np.diff(feats["frame"][ix]) == 1)
-    assert len(parts) - len(control) == len(views)
+    w = exp._whitening
+    for ix in (ix for ix in parts if ix[0] >= nc):
+        j = ix - nc
+        for what in (w.point, w.column, w.cameras_seen):
+            assert np.all(what[j] == what[j[0]])
+        assert np.all(np.diff(w.frame[j]) == 1)
+    assert sum(ix.size for ix in parts if ix[0] >= nc) == len(views) == len(w)
     # a track is cut where the point was not digitized (or not calibrated) in a frame
     key = np.stack([feats[n][:nc] for n in ("camera", "point", "component")], axis=1)
     pieces = 0

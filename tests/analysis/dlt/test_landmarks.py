@@ -68,7 +68,9 @@ def test_an_8_ms_offset_is_found_with_its_interval_and_the_landmarks_improve():
     exp, rec = _experiment("camera_sync", 0.008, seed=5)
     d = diagnose(exp, candidates=FAST)
     assert d.verdict == "camera_sync" and not d.unexplained
-    assert not d.base.consistent and d.base.whiteness.failed() == ["variance[landmarks]"]
+    # the control points pass; the landmarks fail their variance test (and, along their tracks, Ljung-Box)
+    failed = d.base.whiteness.failed()
+    assert not d.base.consistent and "variance[landmarks]" in failed and "variance" not in failed
     lo, hi = d.final.global_estimates()["dt[cam2]"].ci95
     assert lo <= 0.008 <= hi and hi - lo < 0.004
     before, after = landmark_error(exp, rec, []), landmark_error(exp, rec, [SYNC])
