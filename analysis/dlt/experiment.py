@@ -8,12 +8,19 @@ effects switch on (:mod:`.effects`), so :meth:`DLTExperiment.fit` overrides the 
 
 - residuals, two blocks (each with its own noise test, ``blocks``): (1) measured minus model
   image coordinates of the control points in the frames the base model calibrates, x and y
-  as separate components (image units), in series = (camera, frame), the points of a series
-  by id with x and y of each point in turn; (2) the reprojection residuals of every landmark
+  as separate components (image units), ordered by (camera, frame, id) with x and y of each
+  point in turn; (2) the reprojection residuals of every landmark
   and checkpoint seen by two or more calibrated cameras (each camera's image point against
   the projection of the reconstruction from all of them, Eq. 1.4), whitened frame by frame
   with the base model's calibration errors taken into account (:mod:`.landmarks`: 2k - 3
-  components of variance sigma^2 per point seen by k cameras), in series = frame;
+  components of variance sigma^2 per point seen by k cameras, each belonging to one point);
+- series (``groups``) along the tracks: one per camera, control point, component and run of
+  consecutive frames, and one per landmark or checkpoint, whitened component and run of
+  consecutive frames, each in frame order, so that the engine's AR(1) noise model, its
+  Ljung-Box and runs tests, its outlier judgement from the neighbours and its declared-noise
+  check see the correlation of a digitized point's noise from frame to frame;
+  ``residual_share`` gives the share 1 - 11 / (2 n) of the noise variance a control point's
+  residual keeps in a frame of n control points (the declared-noise check divides by its root);
 - parameters: 11 per calibrated frame and camera (counted, not listed:
   ``extra["n_parameters"]``; a smoothing counts its effective degrees of freedom) and
   the effects' own with the Calibrator's intervals (k1[cam] from the Schur complement
@@ -23,7 +30,9 @@ effects switch on (:mod:`.effects`), so :meth:`DLTExperiment.fit` overrides the 
   (a number per id), camera (NaN for the landmark block), speed of the points (0 for the
   control points; the mean speed of the frame's landmarks);
 - ``camera_sync`` solves one time offset per camera after the first (least squares of the
-  landmark block, bounded by one frame interval) on the calibrations of the current model;
+  landmark block, bounded by one frame interval) on the calibrations of the current model; its
+  interval from the sandwich under AR(1) noise along the landmark tracks (the coefficient
+  estimated from the fit's own landmark residuals);
 - ``control_point_error`` names the point: the CANDIDATES control points with the largest
   median residual of the current model are tried one at a time and the best kept; a
   second (a swapped pair of labels) is added while it lowers the misfit significantly
