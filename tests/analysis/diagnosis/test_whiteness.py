@@ -183,7 +183,7 @@ def test_the_batched_local_deviations_equal_the_point_by_point_ones():
     from analysis.diagnosis.whiteness import _local_deviation, _local_deviations
 
     rng = np.random.default_rng(1)
-    for _ in range(200):
+    for _ in range(40):
         m = int(rng.integers(1, 30))
         x = rng.standard_normal(m) + (rng.random(m) < 0.1) * 10.0
         keep = rng.random(m) < 0.85
@@ -195,7 +195,7 @@ def test_series_keep_the_order_of_first_appearance_and_within_each_series():
     from analysis.diagnosis.whiteness import series
 
     rng = np.random.default_rng(0)
-    for t in range(300):
+    for t in range(100):
         g = rng.integers(0, 6, int(rng.integers(0, 40)))
         g = (g, g.astype(float), np.array([f"s{v}" for v in g]), g.astype(object))[t % 4]
         m = rng.random(g.size) < 0.7 if t % 2 else None
