@@ -8,12 +8,19 @@ effects switch on (:mod:`.effects`), so :meth:`DLTExperiment.fit` overrides the 
 
 - residuals, two blocks (each with its own noise test, ``blocks``): (1) measured minus model
   image coordinates of the control points in the frames the base model calibrates, x and y
-  as separate components (image units), in series = (camera, frame), the points of a series
-  by id with x and y of each point in turn; (2) the reprojection residuals of every landmark
+  as separate components (image units), ordered by (camera, frame, id) with x and y of each
+  point in turn; (2) the reprojection residuals of every landmark
   and checkpoint seen by two or more calibrated cameras (each camera's image point against
   the projection of the reconstruction from all of them, Eq. 1.4), whitened frame by frame
   with the base model's calibration errors taken into account (:mod:`.landmarks`: 2k - 3
-  components of variance sigma^2 per point seen by k cameras), in series = frame;
+  components of variance sigma^2 per point seen by k cameras, each belonging to one point);
+- series (``groups``) along the tracks: one per camera, control point, component and run of
+  consecutive frames, and one per landmark or checkpoint, whitened component and run of
+  consecutive frames, each in frame order, so that the engine's AR(1) noise model, its
+  Ljung-Box and runs tests, its outlier judgement from the neighbours and its declared-noise
+  check see the correlation of a digitized point's noise from frame to frame;
+  ``residual_share`` gives the share 1 - 11 / (2 n) of the noise variance a control point's
+  residual keeps in a frame of n control points (the declared-noise check divides by its root);
 - parameters: 11 per calibrated frame and camera (counted, not listed:
   ``extra["n_parameters"]``; a smoothing counts its effective degrees of freedom) and
   the effects' own with the Calibrator's intervals (k1[cam] from the Schur complement
@@ -23,7 +30,9 @@ effects switch on (:mod:`.effects`), so :meth:`DLTExperiment.fit` overrides the 
   (a number per id), camera (NaN for the landmark block), speed of the points (0 for the
   control points; the mean speed of the frame's landmarks);
 - ``camera_sync`` solves one time offset per camera after the first (least squares of the
-  landmark block, bounded by one frame interval) on the calibrations of the current model;
+  landmark block, bounded by one frame interval) on the calibrations of the current model; its
+  interval from the sandwich under AR(1) noise along the landmark tracks (the coefficient
+  estimated from the fit's own landmark residuals);
 - ``control_point_error`` names the point: the CANDIDATES control points with the largest
   median residual of the current model are tried one at a time and the best kept; a
   second (a swapped pair of labels) is added while it lowers the misfit significantly
@@ -45,6 +54,7 @@ from scipy.optimize import least_squares, minimize_scalar
 from ..cases import Case
 from ..diagnosis import apply_effects, register_effect, register_experiment
 from ..diagnosis.experiment import Experiment
+from ..diagnosis.whiteness import ar1_block, fit_noise, series
 from ..fitting import Estimate, FitError, FitResult
 from .calibrator import Calibrator
 from .case_io import read_dlt_case
@@ -70,7 +80,9 @@ class DLTExperiment(Experiment):
     series_name = "camera frame"
     order_feature = "point"
     effect_class = DLTEffect
-    ordered = False      # the control points of a frame have no natural order
+    #: the control points' residuals lie in series along each point's track (module docstring); the
+    #: landmark block's whitening mixes the points of a frame, so each of its components is a series of one
+    ordered = True
     FEATURE_UNITS = {"image_radius": "image units", "radius_norm": "focal lengths", "frame": "", "point": "",
                      "camera": "", "component": "", "speed": "m/s"}
 
@@ -126,7 +138,12 @@ class DLTExperiment(Experiment):
                 speed = np.full(lm_frames.size, np.nan)
         m = lm_frames.size
         C = len(observations.cameras)
-        self._groups = np.concatenate([np.repeat(cam_i * span + frames, 2), C * span + lm_frames])
+        self._slot = cam_i * span + frames           # the (camera, frame) of every control point row
+        lm = (np.zeros((3, 0), dtype=int) if self._whitening is None else
+              np.stack([self._whitening.point, self._whitening.column, self._whitening.cameras_seen]))
+        self._groups, self._labels = _track_series(cam_i, np.array([id_code[p] for _, _, p in self._rows]),
+                                                   frames, lm_frames, *lm)
+        self._share = np.concatenate([np.repeat(_residual_share(self._slot), 2), np.ones(lm_frames.size)])
         self.blocks = (np.array([CONTROL_BLOCK] * (2 * n) + [LANDMARK_BLOCK] * m, dtype=object) if m else None)
         nan = np.full(m, np.nan)
         self._frame = np.concatenate([np.repeat(frames, 2), lm_frames]).astype(float)
@@ -226,8 +243,19 @@ class DLTExperiment(Experiment):
         J = res.jac
         n = int(np.sum(w > 0)) if w is not None else J.shape[0]
         s = self.sigma or math.sqrt(2.0 * res.cost / max(n - k, 1))
+        # the sandwich under the AR(1) noise model along the landmark tracks, its coefficient estimated
+        # from this fit's landmark residuals (as the engine does for a fit with a Jacobian)
+        groups = self._groups[self._n_control:]
+        used = np.ones(J.shape[0], dtype=bool) if w is None else w > 0
+        rho = fit_noise(fun(res.x), groups, sigma=s, mask=used).rho
         try:
-            cov = s * s * np.linalg.inv(J.T @ J)
+            P = np.linalg.pinv(J[used])
+            pos = np.cumsum(used) - 1
+            cov = np.zeros((k, k))
+            for ix in series(groups, used):
+                Pg = P[:, pos[ix]]
+                cov += Pg @ (ar1_block(ix.size, rho) if rho > 0 else np.eye(ix.size)) @ Pg.T
+            cov *= s * s
         except np.linalg.LinAlgError:
             cov = np.full((k, k), np.inf)
         return np.concatenate([[0.0], res.x]), cov, [f"dt[{c}]" for c in cams[1:]]
@@ -269,9 +297,17 @@ class DLTExperiment(Experiment):
         return self._groups
 
     def group_label(self, group) -> str:
-        g = int(group)
-        c = g // self._span
-        return f"{self.obs.cameras[c] if c < len(self.obs.cameras) else 'landmarks'} frame {g % self._span}"
+        kind, cam, point, comp, first, last = self._labels[int(group)]
+        frames = f"frame {first}" if first == last else f"frames {first}-{last}"
+        if kind == "landmarks":
+            return f"{self.obs.ids[point]} reprojection component {comp + 1}, {frames}"
+        return f"{self.obs.cameras[cam]} {self.obs.ids[point]} {'xy'[comp]}, {frames}"
+
+    def residual_share(self) -> np.ndarray:
+        """Per residual component the share 1 - h of the noise variance the base model's residual keeps:
+        the 11 parameters of a frame and camera take 11 / (2 n) of each of its n control points' 2
+        components (the mean leverage); the whitened landmark components keep all of it."""
+        return self._share
 
     def base_parameters(self):
         return []
@@ -331,7 +367,7 @@ class DLTExperiment(Experiment):
             out = (w[:self._n_control].reshape(-1, 2) == 0).any(axis=1)
             # an outlier is not left out where its frame would keep fewer than 7 control points
             # (6 for the calibration and one that control_point_error may take out)
-            slot = self._groups[:self._n_control:2]
+            slot = self._slot
             for g in np.unique(slot[out]):
                 in_slot = slot == g
                 if np.sum(in_slot & ~out) < 7:
@@ -573,6 +609,52 @@ class DLTExperiment(Experiment):
             return np.zeros(2)
         u0, v0, *_ = pinhole(b)
         return np.array([np.median(u0), np.median(v0)])
+
+
+def _runs(keys: tuple[np.ndarray, ...], frames: np.ndarray) -> np.ndarray:
+    """A run number per row: rows with equal ``keys`` over consecutive frames share one."""
+    n = frames.size
+    if n == 0:
+        return np.zeros(0, dtype=int)
+    order = np.lexsort((frames,) + tuple(keys[::-1]))
+    new = np.ones(n, dtype=bool)
+    same = np.ones(n - 1, dtype=bool)
+    for k in keys:
+        same &= k[order][1:] == k[order][:-1]
+    new[1:] = ~(same & (frames[order][1:] == frames[order][:-1] + 1))
+    run = np.zeros(n, dtype=int)
+    run[order] = np.cumsum(new) - 1
+    return run
+
+
+def _track_series(cam, point, frames, lm_frames, lm_point, lm_column, lm_cameras) -> tuple[np.ndarray, list[tuple]]:
+    """Series labels of the residual components and what each label is: the control point rows (sorted by
+    camera, frame, point; x and y in turn) in one series per camera, point, component and run of
+    consecutive frames; the whitened landmark components (sorted by frame, point) in one series per point,
+    component of its 2k - 3, cameras seeing it and run of consecutive frames.  Each series in frame order
+    (the noise of a digitized point may be correlated along its track)."""
+    run = _runs((cam, point), frames)
+    labels: list[tuple] = []
+    for r in range(int(run.max()) + 1 if run.size else 0):
+        rows = np.flatnonzero(run == r)
+        for comp in (0, 1):
+            labels.append(("control", int(cam[rows[0]]), int(point[rows[0]]), comp, int(frames[rows].min()),
+                           int(frames[rows].max())))
+    control = np.stack([2 * run, 2 * run + 1], axis=1).reshape(-1)
+    lm_run = _runs((lm_point, lm_column, lm_cameras), lm_frames)
+    for r in range(int(lm_run.max()) + 1 if lm_run.size else 0):
+        rows = np.flatnonzero(lm_run == r)
+        labels.append(("landmarks", -1, int(lm_point[rows[0]]), int(lm_column[rows[0]]),
+                       int(lm_frames[rows].min()), int(lm_frames[rows].max())))
+    lm = 2 * (int(run.max()) + 1 if run.size else 0) + lm_run
+    return np.concatenate([control, lm]).astype(int), labels
+
+
+def _residual_share(slot: np.ndarray) -> np.ndarray:
+    """1 - 11 / (2 n) per control point component (n the control points of its frame and camera)."""
+    _, inv, counts = np.unique(slot, return_inverse=True, return_counts=True)
+    share = np.clip(1.0 - 11.0 / (2.0 * counts[inv]), 0.05, 1.0)
+    return share
 
 
 def register() -> None:
