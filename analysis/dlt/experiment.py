@@ -385,6 +385,15 @@ class DLTExperiment(Experiment):
             exclude = ()
         lam = self._smoothing_lam(others, exclude, skip) if any(e.constrains for e in others) else None
         cal = self._calibrate(others, exclude, skip, lam)
+        lost_rows = None if skip is None else ~np.isfinite(self._vector(cal)).reshape(-1, 2).any(axis=1)
+        if lost_rows is not None and lost_rows.any():
+            # a frame whose calibration the left-out outliers cost (too few or too clustered points left
+            # for the refinement) is calibrated again with its outliers kept
+            keep = np.isin(self._slot, np.unique(self._slot[lost_rows]))
+            if np.any(skip[self._obs_row[keep]]):
+                skip = skip.copy()
+                skip[self._obs_row[keep]] = False
+                cal = self._calibrate(others, exclude, skip, lam)
         sync = None
         if any(isinstance(e, CameraSync) for e in effects):
             sync = self._fit_sync(cal, None if weights is None else np.asarray(weights, dtype=float))

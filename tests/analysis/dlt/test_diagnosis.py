@@ -167,3 +167,29 @@ def test_bad_input_is_reported_by_name(tmp_path, capsys):
     assert main(["diagnose", str(case), "--quiet"]) == 2
     err = capsys.readouterr().err
     assert "no frame could be calibrated" in err and len(err.strip().splitlines()) == 1
+
+
+def test_a_frame_whose_left_out_outliers_cost_its_calibration_keeps_them(tmp_path):
+    """Tangential distortion (outside the library) on the wide design: the gross errors the engine finds
+    lie in the image corners, and in frame 14 of camera 2 the 11 control points left give a degenerate
+    linear system.  That frame is calibrated with its outliers kept instead of the whole fit failing
+    ('frames the base model calibrates lost their calibration'), which ended the diagnosis of this case."""
+    from analysis.dlt.benchmark_cases import DESIGNS, value_for_strength, write_dlt_hidden_case
+
+    design = DESIGNS["wide"]
+    value = value_for_strength("tangential", 2.0, design=design, seed=832, sign=1)
+    folder = write_dlt_hidden_case(tmp_path / "case", "tangential", value, design=design, noise="white",
+                                   seed=832, known_sigma=True)
+    exp = DLTExperiment.from_case(load_case(folder))
+    kept = {"G06", "G15", "G30", "G33", "G34", "G36", "G37", "G38", "G41", "G42", "G46"}
+    rows = [i for i, (f, c, _) in enumerate(exp._rows) if (f, c) == (14, "cam2")]
+    out = [i for i in rows if exp._rows[i][2] not in kept]
+    assert len(rows) == 20 and len(out) == 9
+    weights = np.ones(np.asarray(exp.groups).size)
+    weights[2 * np.array(out)] = weights[2 * np.array(out) + 1] = 0.0
+    skip = np.zeros(len(exp.obs), dtype=bool)
+    skip[exp._obs_row[out]] = True
+    alone = exp._calibrate([], (), skip)                # the premise: the 11 left give no calibration
+    assert any(i.kind == "degenerate" and "frame 14, camera cam2" in str(i) for i in alone.issues)
+    fit = exp.fit([], weights=weights)
+    assert np.all(np.isfinite(fit.residuals))
