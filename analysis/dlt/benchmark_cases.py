@@ -20,7 +20,10 @@ def distinguishable(design, effect: str, value: float, seed: int) -> bool:
         e = EFFECTS[other]
         if other == effect or e.constrains or exp.applicable(e):
             continue
-        fit = exp.fit([e])
+        try:
+            fit = exp.fit([e])
+        except FitError:        # an effect that cannot be fitted to these data does not mimic them
+            continue
         if fit.rss / design.sigma ** 2 < DETECTABLE:
             return False
     return True
