@@ -247,7 +247,7 @@ class DLTExperiment(Experiment):
         # from this fit's landmark residuals (as the engine does for a fit with a Jacobian)
         groups = self._groups[self._n_control:]
         used = np.ones(J.shape[0], dtype=bool) if w is None else w > 0
-        rho = fit_noise(fun(res.x), groups, sigma=s, mask=used).rho
+        rho = fit_noise(res.fun, groups, sigma=s, mask=used).rho
         try:
             P = np.linalg.pinv(J[used])
             pos = np.cumsum(used) - 1
