@@ -374,13 +374,13 @@ def refine(lin: Calibrations, XYZ: np.ndarray, xy: np.ndarray, *, constraint: bo
             good = np.all(np.isfinite(S), axis=(1, 2)) & np.all(np.isfinite(theta), axis=1) & \
                 (np.bincount(gi, weights=converged.astype(float), minlength=G) > 0)
             if np.any(good):
-                full = sigma ** 2 * np.linalg.inv(S[good])
+                S_inv = np.linalg.inv(S[good])
+                full = sigma ** 2 * S_inv
                 cov[good] = full[:, :nk, :nk]
                 if est_c:
                     ccov[good] = full[:, nk:, nk:]
                     # effective parameters of a centre under its prior: 2 - tr(posterior / prior covariance)
-                    Sinv = np.linalg.inv(S[good])[:, nk:, nk:]
-                    edf_c[good] = 2.0 - (prior_sigma / sd[good]) ** 2 * np.trace(Sinv, axis1=1, axis2=2)
+                    edf_c[good] = 2.0 - (prior_sigma / sd[good]) ** 2 * np.trace(S_inv[:, nk:, nk:], axis1=1, axis2=2)
     n_par = float(11 * converged.sum() - (converged.sum() if constraint else 0) + G * nk
                   + (float(np.sum(np.clip(edf_c, 0.0, 2.0))) if est_c else 0.0))
 
