@@ -208,19 +208,27 @@ def false_positive_table(records: Sequence[Mapping]) -> str:
 
 
 # -- detection limits and two effects at once (benchmarks/bench_diagnosis.py --detection / --two-effects) --
+def reported_limits(d) -> dict[str, dict]:
+    """{effect: {"limit", "at"}}: the detection limit of each effect's first parameter that the diagnosis
+    ``d`` reports (``d.detection_limits``), and the values of parameters undefined at the null it was
+    computed at (v_crit [m/s])."""
+    return {x.effect: {"limit": x.parameters[0].limit, "at": dict(x.parameters[0].at)}
+            for x in d.detection_limits if x.parameters}
+
+
 def detection_record(d, *, effect: str, parameter: str, value: float, limit: float, factor: float,
                      null: float = 0.0, extra: Mapping[str, Any] | None = None) -> dict:
     """One case of an effect at ``factor`` x its detection ``limit`` (reported by the diagnosis of the same
     design without it): named, significant in the first ranking (its likelihood ratio and p-value there, the
     per-effect level), anything named, the limit it reports (and where: a parameter undefined at the null)."""
     row = next((r for r in d.ranking.rows if r.id == effect), None)
-    own = [x for x in d.detection_limits if x.effect == effect and x.parameters]
+    own = reported_limits(d).get(effect)
     rec = {"effect": effect, "parameter": parameter, "value": float(value), "null": float(null), "limit": float(limit),
            "factor": float(factor), "verdict": d.verdict, "named": d.missing_effect == effect,
            "in_final": effect in d.final.effects, "anything_named": d.missing_effect is not None,
            "significant": bool(row is not None and d.ranking.significant(row)),
-           "reported_limit": own[0].parameters[0].limit if own else None,
-           "reported_at": dict(own[0].parameters[0].at) if own else None,
+           "reported_limit": own["limit"] if own else None,
+           "reported_at": own["at"] if own else None,
            "lr": None if row is None else float(row.lr), "p_value": None if row is None else float(row.p_value),
            "level": float(d.ranking.threshold), "seconds": d.seconds}
     rec.update(dict(extra or {}))

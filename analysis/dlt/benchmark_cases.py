@@ -5,7 +5,7 @@ from __future__ import annotations
 import math
 import time
 
-from ..diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, score_case
+from ..diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, reported_limits, score_case
 from ..fitting import FitError
 from .hidden_effects import DESIGNS, LIBRARY, base_misfit, noise_free, value_for_strength, write_dlt_hidden_case
 
@@ -223,13 +223,13 @@ def _scene(point: dict, design: str):
 
 def _independent_record(d, *, effect, role, parameter, value, sigma, strength, n, distinguishable, point,
                         t_setup, t_base, extra=()) -> dict:
-    own = [x for x in d.detection_limits if x.effect == effect and x.parameters] if role == "library" else []
+    own = reported_limits(d).get(effect) if role == "library" else None
     return score_case(d, truth_effect=effect, in_library=role != "outside", parameter=parameter, value=value,
                       sigma=sigma, strength=strength, n=n, distinguishable=distinguishable,
                       extra={"kind": "dlt", "generator": "independent", "noise_kind": point["noise_kind"],
                              "design": point.get("design", "standard"), "seed": int(point["seed"]), "setup_seconds": t_setup,
                              "base_fit_seconds": t_base, "estimated_sigma": d.noise_rms, "true_sigma": sigma,
-                             "role": role, "reported_limit": own[0].parameters[0].limit if own else None,
+                             "role": role, "reported_limit": own["limit"] if own else None,
                              "suspicious": [s.reason for s in d.suspicions],
                              "confounded": [list(p) for p in getattr(d, "confounded", None) or []],
                              **dict(extra)})

@@ -6,7 +6,7 @@ from __future__ import annotations
 import functools
 import time
 
-from ..diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, score_case
+from ..diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, reported_limits, score_case
 from .hidden_effects import (DESIGNS, LIBRARY, NULL_OF, PARAMETER_OF, base_misfit, noise_free, value_for_strength,
                              write_friction_case)
 
@@ -148,8 +148,7 @@ def plain_detection_limits(run: str, seed: int = 7000) -> dict[str, dict]:
     from .independent import RUNS, write_plain_case
 
     d, _ = diagnose_written(lambda folder: write_plain_case(folder, RUNS[run], seed=seed))
-    return {x.effect: {"limit": x.parameters[0].limit, "at": dict(x.parameters[0].at)}
-            for x in d.detection_limits if x.parameters}
+    return reported_limits(d)
 
 
 def plain_detection_limit(kind: str, effect: str = "velocity_friction", seed: int = 7000) -> float:
@@ -325,14 +324,14 @@ def run_independent_case(point: dict) -> dict:
     d, t_base = diagnose_written(lambda folder: write_plain_case(folder, run, truth, noise_kind=noise_kind, seed=seed))
     library = effect in LIBRARY
     parameter = PARAMETER_OF.get(effect)
-    own = [x for x in d.detection_limits if x.effect == effect and x.parameters] if library else []
+    own = reported_limits(d).get(effect) if library else None
     return score_case(d, truth_effect=effect, in_library=library, parameter=parameter, value=value, sigma=sigma,
                       strength=strength, n=n, distinguishable=sep,
                       extra={"kind": kind, "generator": "independent", "noise_kind": noise_kind, "design": design,
                              "seed": seed, "setup_seconds": setup, "base_fit_seconds": t_base,
                              "estimated_sigma": d.noise_rms, "true_sigma": sigma,
                              "role": "library" if library else "outside",
-                             "reported_limit": own[0].parameters[0].limit if own else None,
+                             "reported_limit": own["limit"] if own else None,
                              "requested_strength": float(point["strength"]), "hidden_value": value,
                              "truth_parameters": {k: v for k, v in truth.items() if not isinstance(v, tuple)},
                              "suspicions": [s.to_dict() for s in d.suspicions],

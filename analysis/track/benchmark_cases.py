@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 from ..diagnosis.benchmark_noise import AR_RHO, NOISE_KINDS, OUTLIER_SIGMAS, OUTLIERS, check_noise_kind, true_sigma
-from ..diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, score_case
+from ..diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, reported_limits, score_case
 from .synthetic import (DESIGNS, LIBRARY, OUTSIDE, PARAMETER_OF, base_misfit, noise_free, value_for_strength,
                         write_turn_case)
 
@@ -163,14 +163,14 @@ def run_independent_case(point: dict) -> dict:
     d, t_base = diagnose_written(lambda folder: write_noisy_case(folder, effect, value, design=design, kind=kind,
                                                                  seed=seed))
     library = effect in LIBRARY
-    own = [x for x in d.detection_limits if x.effect == effect and x.parameters] if library else []
+    own = reported_limits(d).get(effect) if library else None
     return score_case(d, truth_effect=effect, in_library=library, parameter=PARAMETER_OF.get(effect), value=value,
                       sigma=sigma, strength=rms / sigma, n=n, distinguishable=sep,
                       extra={"kind": "turn_track", "generator": "independent", "noise_kind": kind,
                              "design": design.name, "seed": seed, "setup_seconds": setup, "base_fit_seconds": t_base,
                              "estimated_sigma": d.noise_rms, "true_sigma": sigma,
                              "role": "library" if library else "outside",
-                             "reported_limit": own[0].parameters[0].limit if own else None,
+                             "reported_limit": own["limit"] if own else None,
                              "requested_strength": point.get("strength"), "suspicious": bool(d.suspicions),
                              "structure": [s.to_dict() for s in d.structure[:3]]})
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 import time
 
 from analysis.cases import load_case
-from analysis.diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, score_case
+from analysis.diagnosis.benchmark import DETECTABLE, diagnose_written, hidden_value, reported_limits, score_case
 
 from .experiment import EFFECTS, SkiLoadExperiment
 from .synthetic import (DESIGNS, LIBRARY, PARAMETER_OF, base_misfit, true_penetration,
@@ -158,10 +158,8 @@ def _independent_record(point: dict, effect: str | None, value: float) -> dict:
     setup = time.perf_counter() - t1 + point.get("_calibration_seconds", 0.0)
     in_library = effect is None or effect in EFFECTS
     parameter = INDEPENDENT_PARAMETER.get(effect)
-    limit = None
-    if parameter:
-        own = [x for x in d.detection_limits if x.effect == effect and x.parameters]
-        limit = own[0].parameters[0].limit if own else None
+    own = reported_limits(d).get(effect) if parameter else None
+    limit = own["limit"] if own else None
     check = d.noise_check
     return score_case(d, truth_effect=effect, in_library=in_library, parameter=parameter, value=value, sigma=sigma,
                       strength=strength, n=exp.data.size, distinguishable=sep,
@@ -236,10 +234,11 @@ def ski_load_detection_limits(design: str = "fd_cycle", seed: int = 7000) -> dic
     """{effect: {"limit", "at"}}: the detection limit of each library effect's parameter (a [Pa], the unloading
     ratio, the stiffness scale) that the diagnosis of a no-effect case of ``design`` (independent.DESIGNS,
     noise 0.02 mm) reports."""
-    return _detection_diagnosis(None, 0.0, design, seed)
+    return reported_limits(_detection_diagnosis(None, 0.0, design, seed))
 
 
-def _detection_diagnosis(effect: str | None, value: float, design: str, seed: int, keep: dict | None = None):
+def _detection_diagnosis(effect: str | None, value: float, design: str, seed: int):
+    """The diagnosis of a beam-on-snow case of ``design`` with ``effect`` at ``value`` (None: no effect)."""
     from . import independent
 
     def experiment(folder):
@@ -248,10 +247,7 @@ def _detection_diagnosis(effect: str | None, value: float, design: str, seed: in
     d, _ = diagnose_written(lambda folder: independent.write_case(
         folder, effects={effect: value} if effect else {}, design=independent.DESIGNS[design],
         sigma=INDEPENDENT_SIGMA, seed=seed), experiment)
-    if keep is not None:
-        keep["d"] = d
-    return {x.effect: {"limit": x.parameters[0].limit, "at": dict(x.parameters[0].at)}
-            for x in d.detection_limits if x.parameters}
+    return d
 
 
 def run_ski_load_detection_case(point: dict) -> dict:
@@ -265,8 +261,7 @@ def run_ski_load_detection_case(point: dict) -> dict:
     design = point.get("design", "fd_cycle")
     null = NULL_VALUE[effect]
     value = null + DETECTION_SIDE[effect] * factor * limit
-    keep: dict = {}
-    _detection_diagnosis(effect, value, design, int(point["seed"]), keep)
-    return detection_record(keep["d"], effect=effect, parameter=INDEPENDENT_PARAMETER[effect], value=value,
+    d = _detection_diagnosis(effect, value, design, int(point["seed"]))
+    return detection_record(d, effect=effect, parameter=INDEPENDENT_PARAMETER[effect], value=value,
                             limit=limit, factor=factor, null=null,
                             extra={"kind": "ski_load", "design": design, "seed": point["seed"]})
