@@ -64,16 +64,20 @@ def residual_figure(diagnosis):
     fig = _figure(3.0 * len(names) + 1.0, 2.6 * len(models) + 0.4)
     axes = np.atleast_2d(fig.subplots(len(models), len(names), squeeze=False))
     groups = np.asarray(exp.groups)
-    labels = list(dict.fromkeys(groups.tolist()))
+    # one colour per series, cycling through ten: drawn one call per colour (a dlt recording has
+    # thousands of series)
+    _, first, inverse = np.unique(groups, return_index=True, return_inverse=True)
+    colour = np.argsort(np.argsort(first))[inverse.ravel()] % 10
     sigma = diagnosis.noise_rms * factor
     for i, (m, f) in enumerate(zip(models, feats)):
         r = m.residuals * factor
         for j, name in enumerate(names):
             ax = axes[i, j]
             x = np.asarray(f[name], dtype=float)
-            for k, g in enumerate(labels):
-                sel = (groups == g) & m.mask
-                ax.plot(x[sel], r[sel], ".", ms=3, color=f"C{k % 10}", alpha=0.7)
+            for k in range(10):
+                sel = (colour == k) & m.mask
+                if sel.any():
+                    ax.plot(x[sel], r[sel], ".", ms=3, color=f"C{k}", alpha=0.7)
             out = ~m.mask
             if out.any():
                 ax.plot(x[out], r[out], "x", color="r", ms=5, label="left out")
@@ -96,16 +100,25 @@ def residual_figure(diagnosis):
 def _constant_per_series(x, groups) -> bool:
     """Is the feature constant within every series (NaN: components without this feature, ignored)?"""
     ok = np.isfinite(x)
-    return all(np.ptp(x[(groups == g) & ok]) == 0 for g in np.unique(groups[ok]))
+    _, code = np.unique(groups[ok], return_inverse=True)
+    code = code.ravel()
+    lo = np.full(code.max() + 1 if code.size else 0, np.inf)
+    hi = np.full_like(lo, -np.inf)
+    np.minimum.at(lo, code, x[ok])
+    np.maximum.at(hi, code, x[ok])
+    return bool(np.all(hi == lo))
 
 
 def _per_series_rms(ax, x, r, groups, mask):
     """For a feature that is constant within each series (edge angle): +- the series' rms."""
-    for g in np.unique(groups):
-        sel = (groups == g) & mask & np.isfinite(x)
-        if sel.any():
-            v = float(np.sqrt(np.mean(r[sel] ** 2)))
-            ax.plot([x[sel][0]] * 2, [-v, v], "kd", ms=4)
+    sel = mask & np.isfinite(x)
+    if not sel.any():
+        return
+    _, first, code = np.unique(groups[sel], return_index=True, return_inverse=True)
+    code = code.ravel()
+    v = np.sqrt(np.bincount(code, weights=r[sel] ** 2) / np.bincount(code))
+    xs = x[sel][first]
+    ax.plot(np.repeat(xs, 2), np.stack([-v, v], axis=1).ravel(), "kd", ms=4)
 
 
 def _binned(ax, x, r, bins: int = 8):

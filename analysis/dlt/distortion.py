@@ -66,7 +66,7 @@ def distortion_centre(b, centre):
     if centre is None:
         u0, v0, *_ = pinhole(b)
         return np.stack([u0, v0], axis=-1)
-    return np.broadcast_to(centre, np.shape(b)[:-1] + (2,))
+    return np.broadcast_to(centre, np.broadcast_shapes(np.shape(b)[:-1], np.shape(centre)[:-1]) + (2,))
 
 
 def radius2(xy: np.ndarray, b: np.ndarray, centre: np.ndarray | None = None) -> np.ndarray:

@@ -50,6 +50,23 @@ def project(b: np.ndarray, XYZ: np.ndarray) -> np.ndarray:
     return np.stack([x, y], axis=-1)
 
 
+def project_jacobian(b: np.ndarray, XYZ: np.ndarray) -> np.ndarray:
+    """d(x, y)/d(b1..b11) (..., n, 2, 11) of :func:`project`, in closed form from Eq. 1.1.
+
+    With w = b9 X + b10 Y + b11 Z + 1: dx/d(b1..b4) = (X, Y, Z, 1) / w, dy/d(b5..b8) the same,
+    and d(x, y)/d(b9..b11) = -(x, y) (X, Y, Z) / w.
+    """
+    xy = project(b, XYZ)
+    X = np.broadcast_to(XYZ, xy.shape[:-1] + (3,))
+    w = denominator(b, XYZ)[..., None]
+    h = np.concatenate([X, np.ones_like(X[..., :1])], axis=-1) / w        # (..., n, 4)
+    J = np.zeros(xy.shape + (11,), dtype=np.result_type(h, xy))
+    J[..., 0, 0:4] = h
+    J[..., 1, 4:8] = h
+    J[..., :, 8:11] = -xy[..., :, None] * h[..., None, :3]
+    return J
+
+
 def denominator(b: np.ndarray, XYZ: np.ndarray) -> np.ndarray:
     """b9 X + b10 Y + b11 Z + 1 (..., n): the point's depth over the depth of the origin."""
     b = np.asarray(b)[..., None, :]

@@ -19,11 +19,19 @@ starting from the linear calibration of Eq. 1.3, optionally
   given one (``centre_sd``; counted by its effective parameters).
 
 Work happens in each calibration's scaled frame (:mod:`.scaling`); the
-Jacobians are exact (complex step).  Convergence is judged per frame and per
+Jacobians are exact: in closed form for the plain DLT, by complex step with
+distortion.  Convergence is judged per frame and per
 camera as in MINPACK / ``scipy.optimize.least_squares``: the relative cost
 reduction of an accepted step below ``ftol``, or the relative step below
 ``xtol``, or the largest cosine between the residual and a Jacobian column
-below ``gtol``.  When a camera has not converged within ``max_iter``
+below ``gtol``.  With the distortion centre free, the Gauss-Newton matrix
+lacks the k-centre cross term of the Hessian that the residuals weigh (the
+centre acts through k), so the iteration converges only linearly along that
+valley; there a camera's fit also ends when an accepted step lowers its
+chi-square (cost over the current residual variance per degree of freedom)
+by less than ``CHI2_TOL`` = 1e-4, far below any likelihood ratio the
+diagnosis resolves (noise-free data keep the tolerances above, since their
+residual variance falls with the cost).  When a camera has not converged within ``max_iter``
 iterations, the frames that still move by far the most (relative step above
 ``OUTLIER_STEP`` times the camera's median) are dropped (NaN, reported) and
 the rest of the camera is fitted on without them; without such a frame the
@@ -39,9 +47,11 @@ import numpy as np
 from . import hatze
 from .linear_calibration import Calibrations, calibrate, reprojection_residuals
 from .distortion import project_distorted
+from .model import project_jacobian
 
 _H = 1e-30   # complex step
 OUTLIER_STEP = 10.0   # a frame moving this many times more than its camera's median is the one not converging
+CHI2_TOL = 1e-4       # with the centre free: the chi-square change of an accepted step that ends a camera's fit
 
 
 @dataclass
@@ -127,6 +137,7 @@ def refine(lin: Calibrations, XYZ: np.ndarray, xy: np.ndarray, *, constraint: bo
     dgroup = gi if nk else np.arange(n)
     nD = G if nk else n
     mw = m[..., None].astype(float)
+    obs_f = 2.0 * m.sum(axis=1)                      # observations per frame
     sd = None
     if est_c:
         # the prior in units of the residuals: sigma (c - c0) / sd
@@ -136,19 +147,21 @@ def refine(lin: Calibrations, XYZ: np.ndarray, xy: np.ndarray, *, constraint: bo
             raise ValueError(f"centre_sd must be positive (image units), got {centre_sd!r}")
 
     def split(th):
-        kk = th[:, :nk]
-        cc = th[:, nk:nk + 2] if est_c else np.asarray(c0, dtype=th.dtype)
+        kk = th[..., :nk]
+        cc = th[..., nk:nk + 2] if est_c else np.asarray(c0, dtype=th.dtype)
         return kk, cc
 
     def predict(b_, th):
         if nk == 0:
             return project_distorted(b_, Xs, None)
         kk, cc = split(th)
-        cs = (cc[gi] - sub.centre) / sub.half_range[:, None]
-        return project_distorted(b_, Xs, kk[gi], cs)
+        cs = (cc[..., gi, :] - sub.centre) / sub.half_range[:, None]
+        return project_distorted(b_, Xs, kk[..., gi, :], cs)
 
     def residual(b_, th):
-        return ((xs - predict(b_, th)) * h * mw).reshape(n, 2 * P)
+        """(..., n, 2 P) for b_ (..., n, 11) and th (..., G, ns): leading axes evaluate a batch."""
+        res = (xs - predict(b_, th)) * h * mw
+        return res.reshape(res.shape[:-3] + (n, 2 * P))
 
     def prior_res(th):
         if not est_c:
@@ -197,22 +210,19 @@ def refine(lin: Calibrations, XYZ: np.ndarray, xy: np.ndarray, *, constraint: bo
         g_done |= np.bincount(dgroup, weights=act.astype(float), minlength=nD) == 0
         for it in range(1, max_iter + 1):
             it_total += 1
-            Jb = np.empty((n, r.shape[1], 11))
-            thc = theta.astype(complex)
-            for j in range(11):
-                bc = b.astype(complex)
-                bc[:, j] += 1j * _H
-                Jb[..., j] = -(residual(bc, thc).imag / _H)
+            if nk:
+                # all 11 complex steps in one batch: bc[j] = b + i h e_j
+                bc = b.astype(complex) + 1j * _H * np.eye(11)[:, None, :]
+                Jb = np.moveaxis(-(residual(bc, theta.astype(complex)).imag / _H), 0, -1)
+            else:
+                Jb = (project_jacobian(b, Xs) * (h * mw)[..., None]).reshape(n, 2 * P, 11)   # -d residual / db
             Jb[~act] = 0.0
             Nbb = np.einsum("nri,nrj->nij", Jb, Jb)
             Nbb[~act] = np.eye(11)
             gb = np.einsum("nri,nr->ni", Jb, r)
             if ns:
-                Js = np.empty((n, r.shape[1], ns))
-                for q in range(ns):
-                    tc = theta.astype(complex)
-                    tc[:, q] += 1j * _H
-                    Js[..., q] = -(residual(b.astype(complex), tc).imag / _H)
+                tc = theta.astype(complex) + 1j * _H * np.eye(ns)[:, None, :]
+                Js = np.moveaxis(-(residual(b.astype(complex), tc).imag / _H), 0, -1)
                 Js[~act] = 0.0
                 Nbs = np.einsum("nri,nrj->nij", Jb, Js)
                 Nss_f = np.einsum("nri,nrj->nij", Js, Js)
@@ -298,6 +308,13 @@ def refine(lin: Calibrations, XYZ: np.ndarray, xy: np.ndarray, *, constraint: bo
             with np.errstate(invalid="ignore", divide="ignore"):
                 f_cost = acc & (np.abs(fc - fc_try) <= ftol * fc)
                 g_cost = accept & (np.abs(cost - cost_try) <= ftol * cost)
+            if est_c:
+                # with the centre free: an accepted step that lowers the camera's chi-square by less
+                # than CHI2_TOL (in its current residual variance) ends the camera's fit
+                var_g = cost / np.maximum(np.bincount(dgroup, weights=np.where(act, obs_f - 11.0, 0.0),
+                                                      minlength=nD) - ns, 1.0)
+                g_chi2 = accept & (cost - cost_try <= CHI2_TOL * var_g)
+                g_cost |= g_chi2
             rel_step = np.linalg.norm(db, axis=1) / (xtol + np.linalg.norm(b, axis=1))
             f_step = acc & (rel_step <= xtol)
             if ns:
@@ -316,6 +333,8 @@ def refine(lin: Calibrations, XYZ: np.ndarray, xy: np.ndarray, *, constraint: bo
             # the shared parameters of a camera (none: always)
             shared_ok = (s_grad | g_cost | g_step) if ns else np.ones(G, dtype=bool)
             f_done = (f_done & g_done[dgroup]) | ~act | (frame_ok & (shared_ok[gi] if nk else True))
+            if est_c:
+                f_done |= g_chi2[dgroup] & ((np.abs(hatze.cosine(b)) < 1e-12) if constraint else True)
             # no step lowers the cost any more: a minimum within rounding
             stalled = mu > 1e12
             f_done |= stalled[dgroup]

@@ -1,5 +1,6 @@
 """The Hatze relation (Eq. 1.2 = 6.3) and the constrained calibration (abstract 6.2)."""
 import numpy as np
+import pytest
 
 from analysis.dlt import linear_calibration as cal
 from analysis.dlt import hatze, rig
@@ -71,3 +72,23 @@ def test_not_converged_is_reported_and_empty(noisy_grid):
     assert not ref.converged.all()
     assert np.all(np.isnan(ref.b[~ref.converged]))
     assert any("did not converge" in n for n in ref.notes)
+
+
+def test_the_free_refinement_reaches_the_minimum_scipy_least_squares_finds(noisy_grid):
+    """Without the constraint and without distortion, every frame's image residuals (Eq. 6.2) are
+    minimized: the cost scipy.optimize.least_squares reaches from the same linear start, and below
+    the linear solution's."""
+    from scipy.optimize import least_squares
+
+    from analysis.dlt.model import project
+    obs = Observations.from_recording(noisy_grid)
+    _, XYZ, xy, mask = control_batches(obs)
+    lin = cal.calibrate(XYZ, xy, mask)
+    free = refine(lin, XYZ, xy)
+    for f in np.flatnonzero(lin.usable)[:4]:
+        m = mask[f]
+        ref = least_squares(lambda b: (xy[f, m] - project(b, XYZ[f, m])).ravel(), lin.b[f], x_scale="jac",
+                            ftol=1e-14, xtol=1e-14, gtol=1e-14)
+        ours = float(np.sum(free.residuals[f, m] ** 2))
+        assert ours == pytest.approx(2 * ref.cost, rel=1e-8)
+        assert ours < float(np.sum((xy[f, m] - project(lin.b[f], XYZ[f, m])) ** 2)) * (1 - 1e-6)

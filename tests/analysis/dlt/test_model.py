@@ -36,3 +36,16 @@ def test_matrix_round_trip_and_translation():
     X = np.random.default_rng(1).normal(size=(3, 8, 3)) * 4
     assert np.allclose(model.project(bt, X - origin), model.project(b, X), atol=1e-9)
     assert np.allclose(model.denominator(bt, np.zeros((3, 1, 3))), 1.0)
+
+
+def test_the_closed_form_jacobian_of_eq_1_1_is_the_complex_step_derivative():
+    rng = np.random.default_rng(3)
+    b = np.array([900.0, 15.0, -400.0, 500.0, 30.0, -880.0, -350.0, 380.0, 0.05, 0.02, -0.8])[None] \
+        * (1.0 + 0.05 * rng.standard_normal((4, 11)))
+    XYZ = rng.uniform(-1.0, 1.0, (4, 9, 3))
+    J = model.project_jacobian(b, XYZ)
+    assert J.shape == (4, 9, 2, 11)
+    for j in range(11):
+        bc = b.astype(complex)
+        bc[:, j] += 1e-30j
+        assert np.allclose(J[..., j], model.project(bc, XYZ).imag / 1e-30, rtol=1e-12, atol=0.0)
