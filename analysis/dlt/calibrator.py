@@ -242,7 +242,10 @@ class Calibrator:
     range (:meth:`_centre_sd`).  ``centre_sd`` (image units):
     estimate the centres jointly with k, with a Gaussian prior of this standard deviation around
     the given or default ones.  ``frame_rate`` [1/s]
-    sets the time axis of the smoothing (frames when None).
+    sets the time axis of the smoothing (frames when None).  ``noise_level_px`` (image units):
+    without a declared ``sigma_px``, the image noise that judges which frames are degenerate
+    (the data error of Eq. 1.6) instead of the level estimated from this batch, so that refits
+    of one recording (outliers left out) judge its frames alike.
     """
 
     def __init__(self, *, method: str = "tls", scaling: str = "hartley", min_points: int = cal.MIN_POINTS,
@@ -252,6 +255,7 @@ class Calibrator:
                  centre_sd: float | None = None,
                  image_size: Sequence[float] | None = None,
                  smoothing: ParameterSmoothing | None = None, sigma_px: float | None = None,
+                 noise_level_px: float | None = None,
                  frame_rate: float | None = None, refine: bool = False):
         if method not in cal.METHODS:
             raise ValueError(f"calibration method must be one of {cal.METHODS}, got {method!r}")
@@ -273,6 +277,9 @@ class Calibrator:
         self.hatze = hatze
         self.smoothing = smoothing
         self.sigma_px = sigma_px
+        if noise_level_px is not None and not float(noise_level_px) > 0:
+            raise ValueError(f"noise_level_px must be a positive number of image units, got {noise_level_px!r}")
+        self.noise_level_px = None if noise_level_px is None else float(noise_level_px)
         self.frame_rate = frame_rate
         self.refine = bool(refine)
 
@@ -317,7 +324,8 @@ class Calibrator:
         xy = gather(obs.xy, index)
         mask = valid & gather(use_row, index) & np.all(np.isfinite(XYZ), axis=-1)
         lin = cal.calibrate(XYZ, xy, mask, method=self.method, scaling=self.scaling,
-                            sigma_px=self.sigma_px, min_points=self.min_points)
+                            sigma_px=self.sigma_px if self.sigma_px is not None else self.noise_level_px,
+                            min_points=self.min_points)
         status = lin.status.copy()
         b = lin.b.copy()
         residuals = lin.residuals

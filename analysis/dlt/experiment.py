@@ -97,7 +97,12 @@ class DLTExperiment(Experiment):
         self.distortion_terms = distortion_terms
         self.issues = list(issues)
         self._fits: dict[tuple, tuple] = {}          # (effect ids, choice) -> (residuals, calibration)
+        self._noise_level = None
         base = self._calibrate([], ())
+        if sigma_px is None and np.isfinite(base.linear.noise_px):
+            # which frames are calibratable is decided here, once: later fits judge degeneracy at the
+            # noise level this calibration estimated, not at one re-estimated without outliers
+            self._noise_level = float(base.linear.noise_px)
         r = base.residuals.control
         if len(r) == 0:
             raise ValueError(f"{source or 'dlt'}: no frame could be calibrated (fewer than 6 control points "
@@ -164,6 +169,8 @@ class DLTExperiment(Experiment):
         base = DLTModel(dict(sigma_px=self.sigma, frame_rate=self.frame_rate, refine=True), self.distortion_terms)
         options = dict(apply_effects(effects, base).options)
         options["exclude"] = tuple(exclude)
+        if self._noise_level is not None:
+            options["noise_level_px"] = self._noise_level
         if lam is not None and options.get("smoothing") is not None:
             options["smoothing"] = replace(options["smoothing"], lam=float(lam))
         return Calibrator(**options).fit(self.obs, skip=skip)

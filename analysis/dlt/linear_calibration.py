@@ -59,7 +59,9 @@ class Calibrations:
     = K eps.  ``residuals`` are measured minus model image coordinates (N, P, 2)
     in image units (also for points not used, as a prediction check; NaN
     where data are missing).  ``rho`` = eps / (sigma_11(A) - sigma_12) is
-    the degeneracy measure (Eq. 1.6 needs rho < 1/6).
+    the degeneracy measure (Eq. 1.6 needs rho < 1/6).  ``noise_px`` the image
+    noise (image units) behind eps: ``sigma_px``, or the level estimated over
+    the batch (NaN where each frame's own sigma_12 was used).
     """
 
     b: np.ndarray
@@ -79,6 +81,7 @@ class Calibrations:
     method: str = "tls"
     rho: np.ndarray | None = None
     notes: list[str] = field(default_factory=list)
+    noise_px: float = float("nan")
 
     def __len__(self) -> int:
         return self.b.shape[0]
@@ -235,8 +238,10 @@ def calibrate(XYZ: np.ndarray, xy: np.ndarray, mask: np.ndarray | None = None, *
         w_i = np.where(mask, denominator(b_s, Xs), 0.0)
         own = s12 / (c_v * np.sqrt(2.0 * np.sum(w_i ** 2, axis=1) * dof / m_rows))   # noise, scaled units
         own = np.where(np.isfinite(own), own, np.nan)
+        noise_px = float("nan")
         if sigma_px is not None:
             sigma_s = np.full(N, float(sigma_px)) / sc.half_range
+            noise_px = float(sigma_px)
         else:
             # a noise level, not the misfit of each frame: the lower quartile over the batch, corrected
             # for the chi distribution (a wrong control point inflates its frames' sigma_12, a
@@ -246,6 +251,7 @@ def calibrate(XYZ: np.ndarray, xy: np.ndarray, mask: np.ndarray | None = None, *
                 d = float(np.median(dof[ok_rows]))
                 level = np.quantile(own[ok_rows] * sc.half_range[ok_rows], 0.25) / np.sqrt(chi2.ppf(0.25, d) / d)
                 sigma_s = level / sc.half_range
+                noise_px = float(level)
             else:
                 sigma_s = np.where(np.isfinite(own), own, 0.0)
         eps = sigma_s * np.sqrt(2.0 * row_weight)
@@ -276,7 +282,7 @@ def calibrate(XYZ: np.ndarray, xy: np.ndarray, mask: np.ndarray | None = None, *
                         singular_values_A=sA, condition=condition, bound_coefficient=K,
                         eps=eps, error_bound=error_bound, bound_valid=bound_valid,
                         residuals=residuals, mask=mask0, scaling=sc, b_scaled=b_s, method=method,
-                        rho=rho)
+                        rho=rho, noise_px=noise_px)
 
 
 def reprojection_residuals(b_scaled: np.ndarray, sc: Scaling, XYZ: np.ndarray, xy: np.ndarray) -> np.ndarray:

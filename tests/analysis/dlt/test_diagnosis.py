@@ -193,3 +193,28 @@ def test_a_frame_whose_left_out_outliers_cost_its_calibration_keeps_them(tmp_pat
     assert any(i.kind == "degenerate" and "frame 14, camera cam2" in str(i) for i in alone.issues)
     fit = exp.fit([], weights=weights)
     assert np.all(np.isfinite(fit.residuals))
+
+
+def test_refits_with_outliers_left_out_judge_degeneracy_at_the_recordings_noise_level(tmp_path):
+    """Without a declared sigma the linear DLT estimates the noise behind Eq. 1.6's data error from its
+    batch; a refit with outliers left out would estimate a lower one and judge other frames degenerate
+    (the whole fit then failed on a misdeclared-noise case: 'frames the base model calibrates lost
+    their calibration').  The experiment fixes the level at its construction."""
+    folder = write_dlt_hidden_case(tmp_path / "case", None, design=DESIGNS["standard"], seed=0)
+    exp = DLTExperiment.from_case(load_case(folder)).with_sigma(None)
+    level = exp._base.linear.noise_px
+    assert np.isfinite(level) and level > 0
+    rx = np.abs(exp._base.residuals.control.rx)
+    slot = exp._slot
+    # in every frame its two largest x residuals
+    rows = np.concatenate([np.flatnonzero(slot == g)[np.argsort(-rx[slot == g])[:2]] for g in np.unique(slot)])
+    weights = np.ones(np.asarray(exp.groups).size)
+    weights[2 * rows] = weights[2 * rows + 1] = 0.0
+    exp.fit([], weights=weights)
+    assert exp.calibration([]).linear.noise_px == level
+    # the Calibrator itself: the given level replaces the batch's estimate, a declared sigma both
+    free = Calibrator(refine=True).fit(exp.obs).linear
+    fixed = Calibrator(refine=True, noise_level_px=3.0 * level).fit(exp.obs).linear
+    declared = Calibrator(refine=True, sigma_px=0.5, noise_level_px=3.0 * level).fit(exp.obs).linear
+    assert free.noise_px == pytest.approx(level) and fixed.noise_px == 3.0 * level and declared.noise_px == 0.5
+    assert np.nanmax(fixed.rho) == pytest.approx(3.0 * np.nanmax(free.rho))
