@@ -20,7 +20,6 @@ import math
 from typing import Any, Sequence
 
 import numpy as np
-from scipy.stats import qmc
 
 from .spec import Axis, SpecError, SweepSpec
 
@@ -58,6 +57,7 @@ def from_unit(axis: Axis, u: float) -> Any:
 def unit_sample(spec: SweepSpec) -> np.ndarray:
     """The random designs' points in the unit cube, shape (n, number of axes)."""
     d, n, seed = len(spec.axes), spec.samples, spec.seed
+    from scipy.stats import qmc       # here: importing scipy.stats costs every study worker about 1 s
     if spec.design == "lhs":
         return _engine(qmc.LatinHypercube, d, seed).random(n)
     if spec.design == "sobol":
