@@ -28,3 +28,22 @@ def test_times_must_increase():
     t = np.r_[np.linspace(0, 1, 20), 0.9]
     with pytest.raises(ValueError, match="times must increase strictly"):
         smooth_trajectories(t, np.zeros(21))
+
+
+def test_the_gcv_parameter_is_scipys():
+    """gcv_lambdas (one eigendecomposition for all columns) against scipy's own GCV search in
+    make_smoothing_spline (Hutchinson & de Hoog's banded trace): the same parameter up to the
+    search's tolerance and the same spline, on uneven and even sampling."""
+    from scipy.interpolate import make_smoothing_spline
+
+    from analysis.motion.smoothing import gcv_lambdas
+    rng = np.random.default_rng(1)
+    for t in (np.sort(rng.uniform(0.0, 3.0, 40)), np.linspace(0.0, 3.0, 300)):
+        y = np.column_stack([np.sin(2 * t) + 0.05 * rng.standard_normal(t.size),
+                             t ** 2 + 0.2 * rng.standard_normal(t.size)])
+        lams = gcv_lambdas(t, y)
+        for k in range(2):
+            ref = make_smoothing_spline(t, y[:, k])                  # scipy finds lam by GCV itself
+            ours = make_smoothing_spline(t, y[:, k], lam=lams[k])
+            assert np.max(np.abs(ours(t) - ref(t))) < 1e-4 * np.std(y[:, k])
+        assert np.all((lams > 0) & (lams < 0.9 * t.size))           # inside the searched range (0, n)
