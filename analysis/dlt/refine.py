@@ -308,6 +308,12 @@ def refine(lin: Calibrations, XYZ: np.ndarray, xy: np.ndarray, *, constraint: bo
             with np.errstate(invalid="ignore", divide="ignore"):
                 f_cost = acc & (np.abs(fc - fc_try) <= ftol * fc)
                 g_cost = accept & (np.abs(cost - cost_try) <= ftol * cost)
+                if not nk and not constraint:
+                    # MINPACK's ftol test on a rejected step too: the actual and the predicted
+                    # reduction (Gauss-Newton model) both within ftol of the cost, i.e. at the
+                    # minimum to rounding (else each such frame costs some 20 more rejections)
+                    pred = 2.0 * np.einsum("ni,ni->n", db, gb) - np.einsum("ni,nij,nj->n", db, Nbb, db)
+                    f_cost |= ~acc & act & (np.abs(fc - fc_try) <= ftol * fc) & (pred <= ftol * fc)
             if est_c:
                 # with the centre free: an accepted step that lowers the camera's chi-square by less
                 # than CHI2_TOL (in its current residual variance) ends the camera's fit
