@@ -389,13 +389,18 @@ def choose_control_points(XYZ: np.ndarray, order: Sequence[int], n: int, *, base
     candidates that break the rule are passed over while others remain."""
     chosen: list[int] = []
     skipped: list[int] = []
+    lines = planes = None          # of the chosen points, renewed when one is added
     for j in order:
         if len(chosen) >= n:
             break
-        if len(chosen) < base and not _general_position(XYZ[chosen], XYZ[j], min_offset):
-            skipped.append(j)
-            continue
+        if len(chosen) < base:
+            if lines is None:
+                lines, planes = _lines_and_planes(XYZ[chosen])
+            if not _general_position(lines, planes, XYZ[j], min_offset):
+                skipped.append(j)
+                continue
         chosen.append(j)
+        lines = planes = None
     for j in skipped:
         if len(chosen) >= n:
             break
@@ -407,24 +412,34 @@ _PAIRS = {k: np.array(list(itertools.combinations(range(k), 2)), dtype=int).resh
 _TRIPLES = {k: np.array(list(itertools.combinations(range(k), 3)), dtype=int).reshape(-1, 3) for k in range(7)}
 
 
-def _general_position(S: np.ndarray, p: np.ndarray, tol: float) -> bool:
-    """False if p lies within ``tol`` of a line through two or a plane through three points of S."""
+def _lines_and_planes(S: np.ndarray):
+    """The lines (point, unit direction) through every two and the planes (point, unit normal)
+    through every three points of S (degenerate ones left out)."""
     k = len(S)
-    if k >= 2:
-        a, b = S[_PAIRS[k][:, 0]], S[_PAIRS[k][:, 1]]
-        d = b - a
-        off = np.linalg.norm(np.cross(d, p - a), axis=1) / np.maximum(np.linalg.norm(d, axis=1), 1e-12)
-        if np.any(off < tol):
+    a, b = S[_PAIRS[k][:, 0]], S[_PAIRS[k][:, 1]]
+    d = b - a
+    ln = np.linalg.norm(d, axis=1)
+    lines = (a, d / np.maximum(ln, 1e-12)[:, None])
+    t = _TRIPLES[k]
+    a, b, c = S[t[:, 0]], S[t[:, 1]], S[t[:, 2]]
+    nrm = np.cross(b - a, c - a).reshape(-1, 3)
+    ln = np.linalg.norm(nrm, axis=1)
+    good = ln > 1e-12
+    planes = (a[good], nrm[good] / ln[good][:, None])
+    return lines, planes
+
+
+def _general_position(lines, planes, p: np.ndarray, tol: float) -> bool:
+    """False if p lies within ``tol`` of one of the lines or planes (:func:`_lines_and_planes`)."""
+    a, u = lines
+    if len(a):
+        w = p - a
+        along = np.einsum("ij,ij->i", w, u)
+        if np.any(np.einsum("ij,ij->i", w, w) - along * along < tol * tol):
             return False
-    if k >= 3:
-        t = _TRIPLES[k]
-        a, b, c = S[t[:, 0]], S[t[:, 1]], S[t[:, 2]]
-        nrm = np.cross(b - a, c - a)
-        ln = np.linalg.norm(nrm, axis=1)
-        good = ln > 1e-12
-        off = np.abs(np.sum(nrm[good] * (p - a[good]), axis=1)) / ln[good]
-        if np.any(off < tol):
-            return False
+    a, nrm = planes
+    if len(a) and np.any(np.abs(np.einsum("ij,ij->i", p - a, nrm)) < tol):
+        return False
     return True
 
 
