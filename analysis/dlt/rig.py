@@ -387,21 +387,22 @@ def choose_control_points(XYZ: np.ndarray, order: Sequence[int], n: int, *, base
     """The first ``n`` of ``order``, except that among the first ``base`` no three lie
     within ``min_offset`` [m] of a line and no four within it of a plane (Mössner Sec. 3.2.2);
     candidates that break the rule are passed over while others remain."""
+    order = [int(j) for j in order]
     chosen: list[int] = []
     skipped: list[int] = []
-    lines = planes = None          # of the chosen points, renewed when one is added
-    for j in order:
-        if len(chosen) >= n:
+    i = 0
+    while len(chosen) < min(n, base) and i < len(order):
+        # the next candidate in general position with the chosen ones; those before it are passed over
+        ok = _general_position(*_lines_and_planes(XYZ[chosen]), XYZ[order[i:]], min_offset)
+        if not ok.any():
+            skipped.extend(order[i:])
+            i = len(order)
             break
-        if len(chosen) < base:
-            if lines is None:
-                lines, planes = _lines_and_planes(XYZ[chosen])
-            if not _general_position(lines, planes, XYZ[j], min_offset):
-                skipped.append(j)
-                continue
-        chosen.append(j)
-        lines = planes = None
-    for j in skipped:
+        first = int(np.argmax(ok))
+        skipped.extend(order[i:i + first])
+        chosen.append(order[i + first])
+        i += first + 1
+    for j in order[i:] + skipped:
         if len(chosen) >= n:
             break
         chosen.append(j)
@@ -429,18 +430,19 @@ def _lines_and_planes(S: np.ndarray):
     return lines, planes
 
 
-def _general_position(lines, planes, p: np.ndarray, tol: float) -> bool:
-    """False if p lies within ``tol`` of one of the lines or planes (:func:`_lines_and_planes`)."""
+def _general_position(lines, planes, p: np.ndarray, tol: float) -> np.ndarray:
+    """(P,) False where a point of p (P, 3) lies within ``tol`` of one of the lines or planes
+    (:func:`_lines_and_planes`)."""
+    ok = np.ones(len(p), dtype=bool)
     a, u = lines
     if len(a):
-        w = p - a
-        along = np.einsum("ij,ij->i", w, u)
-        if np.any(np.einsum("ij,ij->i", w, w) - along * along < tol * tol):
-            return False
+        w = p[:, None, :] - a[None]
+        along = np.einsum("pij,ij->pi", w, u)
+        ok &= ~np.any(np.einsum("pij,pij->pi", w, w) - along * along < tol * tol, axis=1)
     a, nrm = planes
-    if len(a) and np.any(np.abs(np.einsum("ij,ij->i", p - a, nrm)) < tol):
-        return False
-    return True
+    if len(a):
+        ok &= ~np.any(np.abs(np.einsum("pij,ij->pi", p[:, None, :] - a[None], nrm)) < tol, axis=1)
+    return ok
 
 
 def _emit(rows, frames, camera, ids, uv):
