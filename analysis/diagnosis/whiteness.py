@@ -217,9 +217,13 @@ def _local_deviations(x: np.ndarray, keep: np.ndarray, window: int) -> np.ndarra
         return out
     js = kept
     k = min(2 * window, kept.size - 1)
-    # the 2 window nearest kept neighbours of every point (stable by distance, as _local_deviation)
-    others = np.broadcast_to(kept, (js.size, kept.size))
-    dist = np.where(others == js[:, None], np.iinfo(np.int64).max, np.abs(others - js[:, None]))
+    # the 2 window nearest kept neighbours of every point (stable by distance, as _local_deviation):
+    # they are among the k kept points on either side, taken in the order of the series
+    offsets = np.concatenate([np.arange(-k, 0), np.arange(1, k + 1)])
+    cand = np.arange(kept.size)[:, None] + offsets                      # (J, 2k) positions in kept
+    valid = (cand >= 0) & (cand < kept.size)
+    others = kept[np.clip(cand, 0, kept.size - 1)]
+    dist = np.where(valid, np.abs(others - js[:, None]), np.iinfo(np.int64).max)
     order = np.argsort(dist, axis=1, kind="stable")[:, :k]
     idx = np.take_along_axis(others, order, axis=1)                     # (J, k)
     t = (idx - js[:, None]).astype(float)
@@ -230,7 +234,9 @@ def _local_deviations(x: np.ndarray, keep: np.ndarray, window: int) -> np.ndarra
         tt, yy = t[:, use], y[:, use]
         X = np.stack([np.ones_like(tt), tt, tt * tt], axis=-1)          # (J, n, 3)
         A = np.einsum("jni,jnk->jik", X, X)
-        P = np.linalg.pinv(A)
+        # regular and overdetermined with four or more distinct offsets t (the default window of 3);
+        # the pseudo-inverse for the exact and underdetermined fits of smaller windows
+        P = np.linalg.inv(A) if int(use.sum()) >= 4 else np.linalg.pinv(A)
         coef = np.einsum("jik,jnk,jn->ji", P, X, yy)
         res = yy - np.einsum("jni,ji->jn", X, coef)
         rss = np.sum(res * res, axis=1) / max(int(use.sum()) - 3, 1)
