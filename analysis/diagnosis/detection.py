@@ -15,7 +15,8 @@ effect that is not in the final model, linearized at the final fit with the effe
 - the engine adds an effect when its p-value is below its per-effect level (alpha over the
   number of ranked effects, :attr:`.ranking.Ranking.threshold`: chi-square, or the chi-bar-squared
   mixture when the null value lies on a bound) and its ΔAIC < 0 (LR > 2 x its parameters).  The
-  limit is the a at which LR reaches that threshold c: a = sqrt(c / q).
+  limit is the a at which LR reaches that threshold c: a = sqrt(c / q) (with sigma estimated the
+  engine's LR carries the factor (n - k) / n of :func:`.whiteness.lr_scale`: a = sqrt(c n / ((n - k) q))).
 
 For an effect with a parameter undefined at the null (the critical speed of a drag crisis) the
 engine's p-value is that of the maximum of LR over that parameter (Davies 1987: the linearized
@@ -41,7 +42,7 @@ from .chi_bar_squared import mixture_p_value
 from .effect import Effect
 from .model_fit import ModelFit
 from .nuisance import null_draws
-from .whiteness import series
+from .whiteness import lr_scale, series
 
 
 @dataclass
@@ -192,6 +193,8 @@ def effect_limit(experiment, final: ModelFit, effects: Sequence[Effect], effect:
         grid = [{}]
     bounds = {p.name: (p.lower, p.upper) for p in params}
     scales = {p.name: p.scale for p in params}
+    # with sigma estimated the engine's statistic is a^2 q (n - k) / n (lr_scale)
+    scale = lr_scale(final.n, final.n_parameters + len(owned), final.noise.sigma_known)
     for p in tested:
         best = None
         for at in grid:
@@ -200,7 +203,7 @@ def effect_limit(experiment, final: ModelFit, effects: Sequence[Effect], effect:
             q = _projected_norm2(A, whiten(J, groups, mask, sigma, final.noise.rho)[:, 0])
             if not (q > 0 and math.isfinite(q)):
                 continue
-            a = math.sqrt(c / q)
+            a = math.sqrt(c / (q * scale))
             if best is None or a < best[0]:
                 best = (a, at)
         if best is None:

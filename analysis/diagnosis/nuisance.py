@@ -17,7 +17,8 @@ instead of two nonlinear fits per draw:
   alternative at u lowers the squared residual by the projection of M e on
   M a(u) (one-sided, theta >= its null, when the null value lies on the bound);
   LR* = max over the grid of that drop / sigma^2 (sigma known) or
-  n log(|M e|^2 / (|M e|^2 - drop)) (sigma estimated);
+  (n - k) log(|M e|^2 / (|M e|^2 - drop)) (sigma estimated, k the alternative's parameters: the scale
+  of the observed statistic, :func:`~analysis.diagnosis.whiteness.lr_scale`);
 - p = (1 + #{LR* >= LR}) / (1 + draws).
 
 This is the asymptotic null distribution of the sup-LR test (Davies 1977, 1987;
@@ -31,7 +32,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .whiteness import series
+from .whiteness import lr_scale, series
 
 DRAWS = 4000
 GRID = 24
@@ -120,7 +121,8 @@ def null_draws(experiment, current, current_effects, effect, *, draws: int = DRA
         best = np.maximum(best, z)
     if sigma_known:
         return best
-    return n * np.log(rss0 / np.maximum(rss0 - best, 1e-300))
+    k_alt = Q0.shape[1] + len(defined) + len(undefined)
+    return lr_scale(n, k_alt, False) * n * np.log(rss0 / np.maximum(rss0 - best, 1e-300))
 
 
 def nuisance_p_value(experiment, current, row, current_effects, *, draws: int = DRAWS, grid: int = GRID,

@@ -62,7 +62,7 @@ from .chi_bar_squared import mixture_p_value
 from .effect import Effect
 from .model_fit import ModelFit, ModelFitError, estimate_json, evaluate_model
 from .nuisance import nuisance_p_value
-from .whiteness import draw_noise, fit_noise
+from .whiteness import draw_noise, fit_noise, lr_scale
 
 TRADE_OFF = 0.99          # |correlation| of an effect parameter with another one: confounded
 TRADE_OFF_NOTE = 0.95     # ... reported as a note
@@ -76,8 +76,9 @@ CONSTRAINT_AIC = 10.0     # a restriction must lower AIC by more than this to be
 
 
 def lr_statistic(null: ModelFit, alt: ModelFit) -> float:
-    """2 (l_alt - l_null), clipped at 0 (a nested alternative cannot fit worse at its optimum)."""
-    return max(0.0, 2.0 * (alt.loglik - null.loglik))
+    """2 (l_alt - l_null), clipped at 0 (a nested alternative cannot fit worse at its optimum); with sigma
+    estimated times (n - k_alt) / n (:func:`~analysis.diagnosis.whiteness.lr_scale`: the F test's scale)."""
+    return max(0.0, 2.0 * (alt.loglik - null.loglik)) * lr_scale(alt.n, alt.n_parameters, alt.noise.sigma_known)
 
 
 @dataclass
@@ -284,7 +285,7 @@ def score(current: ModelFit, model: ModelFit, effect: Effect, chain: Sequence[Ef
 
 def _score_restriction(current: ModelFit, model: ModelFit, effect: Effect, chain) -> EffectScore:
     """A restriction: LR = 2 (l_current - l_restricted), chi-square with the parameters saved."""
-    lr = max(0.0, 2.0 * (current.loglik - model.loglik))
+    lr = lr_statistic(model, current)
     saved = current.n_parameters - model.n_parameters
     p = float(chi2_sf(lr, saved)) if saved > 0 else 1.0
     how = (f"reversed likelihood-ratio test of the restriction ({saved:.1f} parameters fewer; a large p: "

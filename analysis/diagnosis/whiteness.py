@@ -88,6 +88,20 @@ def ar1_loglik(r, groups, rho: float, sigma: float | None = None, mask=None) -> 
     return -0.5 * (n * math.log(2 * math.pi * sigma ** 2) + log_det + q / sigma ** 2)
 
 
+def lr_scale(n: int, k: float, sigma_known: bool) -> float:
+    """The factor of 2 (l1 - l0) with sigma estimated: (n - k) / n, k the larger model's fitted parameters.
+
+    With sigma profiled out, 2 (l1 - l0) = n log(rss0 / rss1) (white noise), whose mean under the null is
+    q n / (n - k) for q tested parameters, not q: rss1 has n - k degrees of freedom.  Times (n - k) / n it
+    is (n - k) log(1 + q F / (n - k)) ~ q F, the F test's statistic, chi-square with q degrees of freedom as
+    n grows; the factor matters where k is a fair share of n (a DLT per frame: k / n about 1/3).  1 when
+    sigma is known.
+    """
+    if sigma_known or n <= 0:
+        return 1.0
+    return max(float(n) - float(k), 1.0) / float(n)
+
+
 @dataclass(frozen=True)
 class NoiseFit:
     """The noise model that maximizes the likelihood of one set of residuals."""

@@ -107,3 +107,50 @@ def test_starts_that_disagree_are_reported():
                                                  {**base.values, "amp": 0.5, "omega": 7.0}])
     assert model.values["omega"] == pytest.approx(7.0, abs=0.05)
     assert any(n.startswith("starts disagree") for n in model.notes)
+
+
+
+
+class _LineToy(ToyExperiment):
+    """The toy with a line per series: many fitted parameters for its size (two per three points)."""
+
+    def base_parameters(self):
+        from analysis.fitting import Parameter
+        return [Parameter(f"{c}_{g}", 0.0) for g in np.unique(self.groups) for c in ("c0", "c1")]
+
+    def predict(self, values, effects):
+        g = np.unique(self.groups)
+        m = (np.array([values[f"c0_{i}"] for i in g])[self.groups]
+             + np.array([values[f"c1_{i}"] for i in g])[self.groups] * self.x)
+        for e in effects:
+            m = m + e.shape(values, self.x)
+        return m
+
+    def analytic_jacobian(self, values, effects, names):
+        cols = {"gamma": -np.cos(3.0 * self.x)}
+        for g in np.unique(self.groups):
+            cols[f"c0_{g}"] = -(self.groups == g).astype(float)
+            cols[f"c1_{g}"] = -(self.groups == g).astype(float) * self.x
+        return {n: cols[n] for n in names if n in cols}
+
+
+def test_lr_with_sigma_estimated_has_the_f_tests_distribution_when_parameters_are_many():
+    """sigma estimated, a line per series of 3 points (61 parameters on 90 points), the null true.  For
+    this linear model F = (rss0 - rss1) / (rss1 / (n - k)) is exactly F(1, n - k), so the engine's
+    statistic (n - k) / n x 2 (l1 - l0) = (n - k) log(1 + F / (n - k)) has a known distribution; the
+    plain 2 (l1 - l0) = n log(1 + F / (n - k)) is about n / (n - k) = 3.1 times as large and fails it."""
+    n, k = 90, 61
+    raw, used = [], []
+    for seed in range(60):
+        exp = toy_data(n_series=30, m=3, seed=seed, known=False)
+        exp = _LineToy(exp.x, exp.y, exp.groups, None)
+        base = evaluate_model(exp, [], correlated=False)
+        alt = evaluate_model(exp, [SHIFT], correlated=False)
+        assert (alt.n, alt.n_parameters) == (n, k)
+        raw.append(2.0 * (alt.loglik - base.loglik))
+        used.append(lr_statistic(base, alt))
+
+    def cdf(x):
+        return stats.f.cdf((n - k) * np.expm1(np.asarray(x) / (n - k)), 1, n - k)
+    assert stats.kstest(used, cdf).pvalue > 1e-3
+    assert stats.kstest(raw, cdf).pvalue < 1e-3
