@@ -166,7 +166,7 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
              auto: bool = True, alpha: float = 0.01, max_effects: int = 3, p_value: str = "mixture",
              bootstrap: int = 199, profiles: str = "best", correlated_noise: bool = True,
              outliers: bool = True, feature_trend: bool = False, seed: int = 0,
-             progress: Callable[[str], None] | None = None) -> Diagnosis:
+             progress: Callable[[str], None] | None = None, check_noise: bool = True) -> Diagnosis:
     """Diagnose a case folder, a loaded case or an :class:`Experiment`.
 
     ``add``: effects the user adds first (ids or objects), in order.  ``candidates``:
@@ -178,6 +178,10 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     allow AR(1) noise within each series.  ``outliers``: leave isolated gross errors out.
     ``feature_trend``: a final model whose residuals still follow one of the experiment's features
     (:func:`.suspicion.trend_suspicions`) is ``unexplained`` (off by default, docs/diagnosis.md).
+    ``check_noise``: judge a declared sigma against the base model's residuals (False: take it as
+    declared).  A declared sigma set aside on the base model's residuals is judged again on the final
+    model's; when the effects found leave residuals that agree with it (the base misfit was rough, not
+    the noise larger), the diagnosis is run again with the declared sigma.
     """
     if p_value not in ("mixture", "bootstrap"):
         raise ValueError(f"p_value must be 'mixture' or 'bootstrap', got {p_value!r}")
@@ -203,7 +207,8 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     base = evaluate_model(experiment, [], **options)
     _check_base_misfit(experiment, base)
     noise_check = None
-    if experiment.sigma is not None and getattr(experiment, "ordered", True):
+    declared_experiment = experiment
+    if check_noise and experiment.sigma is not None and getattr(experiment, "ordered", True):
         # a declared noise level that is too low makes every effect look significant: judged first,
         # without a model (the white part of the residuals), and the diagnosis then estimates sigma
         scaled, share = _to_noise(experiment, base.residuals)
@@ -238,6 +243,29 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     rungs, rankings, steps, auto_added, stopped_confounded = ladder
     base = rungs[0].model
     final = rungs[-1].model
+    if noise_check is not None and noise_check.misdeclared and len(rungs) > 1:
+        # the declared sigma judged again on what the effects found leave: a rough base misfit (a ski far
+        # softer than its table, on 12 stations) raises the second differences as larger noise would
+        scaled, share = _to_noise(experiment, final.residuals)
+        recheck = check_declared_noise(scaled, groups, noise_check.declared, mask=final.mask,
+                                       n_parameters=final.n_parameters if share is None else 0.0, alpha=alpha)
+        if not recheck.misdeclared:
+            say(f"with {', '.join(e.id for e in rungs[-1].effects)} the residuals agree with the declared sigma: "
+                "diagnosing again with it")
+            again = diagnose(declared_experiment, add=added_by_user, candidates=candidates, auto=auto, alpha=alpha,
+                             max_effects=max_effects, p_value=p_value, bootstrap=bootstrap, profiles=profiles,
+                             correlated_noise=correlated_noise, outliers=outliers, feature_trend=feature_trend,
+                             seed=seed, progress=progress, check_noise=False)
+            unit = experiment.unit
+            again.notes.insert(0, f"the declared noise sigma = {noise_check.declared:.4g} {unit} looked too low on the "
+                                  f"base model's residuals (white part {noise_check.robust:.4g} {unit}, "
+                                  f"{noise_check.ratio:.2g} x), but the residuals of "
+                                  f"{final.label} agree with it (white part {recheck.robust:.4g} {unit}, "
+                                  f"{recheck.ratio:.2g} x): the base model's misfit was rough, not the noise "
+                                  "larger, and the diagnosis was run again with the declared sigma")
+            again.noise_check = recheck
+            again.seconds = time.perf_counter() - t0
+            return again
     consistent, notes = final.consistent, []
     judged = final           # the model whose residuals are judged for structure left
     trends = []

@@ -265,14 +265,32 @@ def tested_parameters(current: ModelFit, model: ModelFit, effect: Effect) -> tup
     return len(owned) - kb, kb
 
 
+def effective_surplus(current: ModelFit, model: ModelFit, effect: Effect) -> float:
+    """Effective parameters the effect's fit adds beyond the ones it names (0 for most effects).
+
+    A fit may count parameters it does not list (``extra["n_parameters"]``): lens_distortion estimates
+    each camera's distortion centre under a prior, counted by its effective parameters.  Those are fitted
+    under the alternative as well, so the likelihood ratio grows with them: on 40 no-effect dlt
+    recordings (white noise, sigma declared) it averaged 4.52 where the fits added 4.49 effective
+    parameters, and chi-square with the 2 named ones put 32 % of them below p = 0.05; with the effective
+    number the p-values are uniform (Kolmogorov-Smirnov p = 0.54; docs/diagnosis.md).  Counted as interior
+    tested parameters."""
+    named = sum(1 for n in model.fit.parameters if effect.owns(n))
+    added = model.n_parameters - current.n_parameters
+    return max(0.0, float(added) - float(named)) if named else 0.0
+
+
 def score(current: ModelFit, model: ModelFit, effect: Effect, chain: Sequence[Effect] = ()) -> EffectScore:
     if effect.constrains:
         return _score_restriction(current, model, effect, chain)
     lr = lr_statistic(current, model)
     ki, kb = tested_parameters(current, model, effect)
-    p = mixture_p_value(lr, ki, kb)
+    surplus = effective_surplus(current, model, effect)
+    p = mixture_p_value(lr, ki + surplus, kb)
     how = ("chi-bar-squared mixture" if kb else "chi-square") if effect.null_values else \
         "chi-square (null values not declared)"
+    if surplus:
+        how += f", {surplus:.2g} effective parameters of the fit beyond those named counted as tested"
     if effect.undefined_at_null:
         how += f" (a lower bound: {', '.join(effect.undefined_at_null)} undefined under the null)"
     alternatives = int(model.fit.extra.get("alternatives", {}).get(effect.id, 1))

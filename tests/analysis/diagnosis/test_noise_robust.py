@@ -145,3 +145,30 @@ def test_plain_straight_run_with_correlated_timing_or_three_gross_errors_names_n
 
     d = diagnose(write_plain_case(tmp_path / "case", RUNS["straight_run"], noise_kind=noise_kind, seed=11))
     assert d.missing_effect is None and d.verdict in ("none", "unexplained")
+
+
+def test_a_rough_base_misfit_does_not_set_the_declared_noise_aside_for_good():
+    """An effect that alternates from point to point (a zigzag of 1.5 sigma) raises the base residuals'
+    second differences as noise 3.6 x the declared would, so the check sets the declared sigma aside; once
+    the zigzag is found, the residuals agree with it again and the diagnosis is repeated with the declared
+    sigma, at which the three gross errors of 10 sigma are left out."""
+    from analysis.fitting import Parameter
+
+    from .toy import ToyEffect
+
+    class Zigzag(ToyEffect):
+        def shape(self, values, x):
+            return values["zig"] * np.cos(12.0 * np.pi * (x + 1.0))     # (-1)^i on the toy's 25 points
+
+    zigzag = Zigzag("zigzag", ("toy",), (Parameter("zig", 0.1, -1.0, 1.0),), null_values=(0.0,), signature="x")
+    clean = toy_data(seed=3, sigma=0.1)
+    exp = with_outliers(ToyExperiment(clean.x, clean.y + 0.15 * np.cos(12.0 * np.pi * (clean.x + 1.0)), clean.groups,
+                                      0.1), seed=3)
+    d = diagnose(exp, candidates=CANDIDATES + [zigzag])
+    assert d.missing_effect == "zigzag" and not d.unexplained
+    assert d.noise_known and d.final.noise.sigma == 0.1
+    assert not d.noise_check.misdeclared and d.noise_check.ratio == pytest.approx(1.0, abs=0.3)
+    planted = np.flatnonzero(np.abs(exp.y - clean.y - 0.15 * np.cos(12.0 * np.pi * (clean.x + 1.0))) > 0.5)
+    assert planted.size == 3 and set(planted) <= {o["index"] for o in d.outliers}
+    assert d.final.rms < 1.2 * 0.1
+    assert any("run again with the declared sigma" in n for n in d.notes)

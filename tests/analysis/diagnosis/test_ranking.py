@@ -154,3 +154,28 @@ def test_lr_with_sigma_estimated_has_the_f_tests_distribution_when_parameters_ar
         return stats.f.cdf((n - k) * np.expm1(np.asarray(x) / (n - k)), 1, n - k)
     assert stats.kstest(used, cdf).pvalue > 1e-3
     assert stats.kstest(raw, cdf).pvalue < 1e-3
+
+
+def test_effective_parameters_a_fit_adds_beyond_the_named_ones_are_tested_too():
+    """A fit that counts 2.5 effective parameters more than the effect names (lens_distortion's distortion
+    centres under their prior) is tested with chi-square on 1 + 2.5 degrees of freedom; on the dlt's
+    no-effect recordings the 2 named ones alone put 32 % of the p-values below 0.05 (docs/diagnosis.md)."""
+    from analysis.diagnosis.ranking import effective_surplus, score
+
+    class Counting(ToyExperiment):
+        def fit(self, effects, **kw):
+            out = super().fit(effects, **kw)
+            if effects:
+                out.extra["n_parameters"] = len(out.parameters) + 2.5
+            return out
+
+    plain = toy_data(beta=0.0, seed=4)
+    exp = Counting(plain.x, plain.y + 0.05 * np.cos(3.0 * plain.x), plain.groups, plain.sigma)
+    base = evaluate_model(exp, [])
+    alt = evaluate_model(exp, [SHIFT])
+    assert effective_surplus(base, alt, SHIFT) == pytest.approx(2.5)
+    row = score(base, alt, SHIFT)
+    assert row.lr > 0 and row.p_value == pytest.approx(stats.chi2.sf(row.lr, 3.5), rel=1e-9)
+    assert "2.5 effective parameters" in row.p_method
+    # a fit that counts just what it names is tested on those
+    assert effective_surplus(base, evaluate_model(plain, [SHIFT]), SHIFT) == 0.0
