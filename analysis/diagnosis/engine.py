@@ -180,8 +180,8 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     (:func:`.suspicion.trend_suspicions`) is ``unexplained`` (off by default, docs/diagnosis.md).
     ``check_noise``: judge a declared sigma against the base model's residuals (False: take it as
     declared).  A declared sigma set aside on the base model's residuals is judged again on the final
-    model's; when the effects found leave residuals that agree with it (the base misfit was rough, not
-    the noise larger), the diagnosis is run again with the declared sigma.
+    model's; when the effects found leave residuals that agree with it (white part and variance: the base
+    misfit was rough, not the noise larger), the diagnosis is run again with the declared sigma.
     """
     if p_value not in ("mixture", "bootstrap"):
         raise ValueError(f"p_value must be 'mixture' or 'bootstrap', got {p_value!r}")
@@ -249,7 +249,10 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
         scaled, share = _to_noise(experiment, final.residuals)
         recheck = check_declared_noise(scaled, groups, noise_check.declared, mask=final.mask,
                                        n_parameters=final.n_parameters if share is None else 0.0, alpha=alpha)
-        if not recheck.misdeclared:
+        # agrees: the white part within MISDECLARED_RATIO of it and the variance test passed (both needed:
+        # the robust estimate from 40 second differences scatters by a quarter, so noise 2 x the declared
+        # may show 1.5 x; its variance does not pass)
+        if not recheck.misdeclared and (recheck.variance_p is None or recheck.variance_p >= alpha):
             say(f"with {', '.join(e.id for e in rungs[-1].effects)} the residuals agree with the declared sigma: "
                 "diagnosing again with it")
             again = diagnose(declared_experiment, add=added_by_user, candidates=candidates, auto=auto, alpha=alpha,

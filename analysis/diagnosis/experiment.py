@@ -169,7 +169,9 @@ class Experiment:
     def split_halves(self) -> tuple[str, "Experiment", "Experiment"] | None:
         """(what the halves are, the experiment of the first half, of the second): two parts of the data
         in which every effect's parameters must be the same (the first and second half of a recording);
-        None: no such split (:mod:`analysis.diagnosis.suspicion`, the ``split`` check)."""
+        None: no such split (:mod:`analysis.diagnosis.suspicion`, the ``split`` check).  A part with the
+        attribute ``parent_index`` (its residual components' indices among this experiment's, in its
+        own order) is fitted without the outliers the diagnosis left out."""
         return None
 
     def plot_data(self, fig, fits: Sequence[Any]) -> bool:

@@ -176,8 +176,12 @@ def split_suspicions(experiment, model, effects: Sequence, alpha: float) -> list
     what, *parts = halves
     fits = []
     for part in parts:
+        # the outliers the diagnosis left out stay out (a part's ``parent_index``: its components among
+        # the experiment's); a gross error in one half would otherwise pull that half's parameters apart
+        index = getattr(part, "parent_index", None)
+        weights = None if index is None else np.asarray(model.mask, dtype=float)[np.asarray(index)]
         try:
-            fits.append(evaluate_model(part, effects, starts=[model.values]))
+            fits.append(evaluate_model(part, effects, starts=[model.values], weights=weights))
         except Exception:        # a half that cannot be fitted alone gives no evidence either way
             return []
     if any(f.choices != model.choices for f in fits):

@@ -154,12 +154,20 @@ class SkiLoadExperiment(Experiment):
         load step: the snow law and the ski's stiffness scale are the same under both
         (:mod:`analysis.diagnosis.suspicion`, the ``split`` check)."""
         parts = []
+        starts = np.cumsum([0] + [self.measured_at[l][0].size for l in self.measured_loads])
         for name, keep in (("front", lambda x: x > 0.0), ("rear", lambda x: x <= 0.0)):
-            pen = {load: (x[keep(x)], e[keep(x)]) for load, (x, e) in self.measured_at.items() if keep(x).sum() >= 3}
+            pen, index = {}, []
+            for load, start in zip(self.measured_loads, starts):
+                x, e = self.measured_at[load]
+                if keep(x).sum() >= 3:
+                    pen[load] = (x[keep(x)], e[keep(x)])
+                    index.append(start + np.flatnonzero(keep(x)))
             if len(pen) < 2:
                 return None
-            parts.append(SkiLoadExperiment(self.ski, self.steps, pen, edge_deg=self.edge_deg, sigma=self.sigma,
-                                           elements=self.elements, title=f"{self.title} ({name})", source=self.source))
+            part = SkiLoadExperiment(self.ski, self.steps, pen, edge_deg=self.edge_deg, sigma=self.sigma,
+                                     elements=self.elements, title=f"{self.title} ({name})", source=self.source)
+            part.parent_index = np.concatenate(index)      # its components among this experiment's
+            parts.append(part)
         return ("the ski in front of and behind the binding (x > 0 and x <= 0)", *parts)
 
     # -- the model ---------------------------------------------------------------------

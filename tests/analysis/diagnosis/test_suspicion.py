@@ -154,3 +154,37 @@ def test_a_control_point_that_drifts_during_the_recording_is_flagged_by_the_spli
     fixed, _ = noisy_experiment(design, "control_point_error", 0.25, seed=833)
     d = diagnose(fixed)
     assert d.verdict == "control_point_error" and not d.suspicions
+
+
+class _HalvesToy(ToyExperiment):
+    """The toy whose series 0, 1 and 2, 3 are two halves that share every parameter."""
+
+    def split_halves(self):
+        parts = []
+        for keep in (self.groups < 2, self.groups >= 2):
+            part = _HalvesToy(self.x[keep], self.y[keep], self.groups[keep], self.sigma)
+            part.parent_index = np.flatnonzero(keep)
+            parts.append(part)
+        return ("series 0, 1 and series 2, 3", *parts)
+
+
+def test_the_split_leaves_out_the_outliers_the_diagnosis_found():
+    """shift (gamma cos 3x, gamma = 0.3) in all four series; three gross errors of 10 sigma in series 0 at
+    x = -1, 0, 1, each pulling gamma up.  The diagnosis leaves them out; fitted with them, the first half's
+    gamma is 0.06 (4 of its standard errors) above the second's and the split would take the effect for
+    one that changes between the halves."""
+    from .toy import SHIFT
+
+    clean = toy_data(seed=5, sigma=0.1)
+    y = clean.y + 0.3 * np.cos(3.0 * clean.x)
+    for i, sign in ((0, -1.0), (12, 1.0), (24, -1.0)):      # x = -1, 0, 1: cos 3x = -0.99, 1, -0.99
+        y[i] += sign * 1.0
+    exp = _HalvesToy(clean.x, y, clean.groups, 0.1)
+    d = diagnose(exp, candidates=[SHIFT])
+    assert d.missing_effect == "shift" and {o["index"] for o in d.outliers} == {0, 12, 24}
+    assert not [s for s in d.suspicions if s.check == "split"] and not d.unexplained
+    # what the halves give with the gross errors kept
+    first, second = exp.split_halves()[1:]
+    from analysis.diagnosis.model_fit import evaluate_model
+    g = [evaluate_model(h, [SHIFT]).estimates["gamma"] for h in (first, second)]
+    assert (g[0].value - g[1].value) / np.hypot(g[0].stderr, g[1].stderr) > 3.0
