@@ -45,7 +45,8 @@ class TurnTrackExperiment(Experiment):
 
     def __init__(self, runs: Sequence[Mapping], tracks: Mapping[int, tuple], *, sidecut_radius: float,
                  sidecut_depth: float | None = None, slope_deg: float = 0.0, sigma: float | None = None,
-                 title: str = "", source: str = "", anchors: Mapping[int, np.ndarray] | None = None):
+                 title: str = "", source: str = "", anchors: Mapping[int, np.ndarray] | None = None,
+                 lengths: Mapping[int, float] | None = None, start_headings: Mapping[int, float] | None = None):
         super().__init__(sigma=sigma, title=title, source=source)
         if not (sidecut_radius > 0 and math.isfinite(sidecut_radius)):
             raise ValueError(f"{source or 'turn_track'}: the sidecut radius must be > 0, got {sidecut_radius}")
@@ -62,7 +63,7 @@ class TurnTrackExperiment(Experiment):
             run = int(row["run"])
             x, y = (np.asarray(a, dtype=float) for a in tracks[run])
             pts = np.column_stack([x, y])
-            length = float(np.sum(np.hypot(np.diff(x), np.diff(y))))
+            length = float(lengths[run]) if lengths else float(np.sum(np.hypot(np.diff(x), np.diff(y))))
             self.run_ids.append(run)
             self.points[run] = pts
             self.anchors[run] = np.asarray(anchors[run], dtype=float) if anchors else pts[0].copy()
@@ -71,7 +72,8 @@ class TurnTrackExperiment(Experiment):
                                      speed=None if row.get("speed") is None else float(row["speed"]),
                                      sidecut_radius=self.sidecut_radius, sidecut_depth=self.sidecut_depth,
                                      slope=self.slope, length=length)
-            self.start_heading[run] = _start_heading(pts, self.direction[run], source, run)
+            self.start_heading[run] = (float(start_headings[run]) if start_headings else
+                                       _start_heading(pts, self.direction[run], source, run))
         self._groups = np.concatenate([np.full(len(self.points[r]), r) for r in self.run_ids])
         self._grids = {r: _grid(self.info[r].length) for r in self.run_ids}
         self.has_speed = all(self.info[r].speed is not None for r in self.run_ids)
@@ -227,6 +229,33 @@ class TurnTrackExperiment(Experiment):
                                    sidecut_depth=self.sidecut_depth, slope_deg=math.degrees(self.slope),
                                    sigma=self.sigma, title=f"{self.title} (simulated)", source=self.source,
                                    anchors=self.anchors)
+
+    def split_halves(self):
+        """The first and the second half of every run by arc length, each its own experiment on the same
+        curves (the run's first point, length and arc length from it kept): a ski's effective radius, a
+        penetration and a sideslip's growth along the track are the same in both (the ``split`` check)."""
+        parts = []
+        starts = np.cumsum([0] + [len(self.points[r]) for r in self.run_ids])
+        for name, first in (("first", True), ("second", False)):
+            tracks, index = {}, []
+            for r, start in zip(self.run_ids, starts):
+                pts = self.points[r]
+                s = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+                keep = (s < 0.5 * s[-1]) if first else (s >= 0.5 * s[-1])
+                if keep.sum() < 3:
+                    return None
+                tracks[r] = (pts[keep, 0], pts[keep, 1])
+                index.append(start + np.flatnonzero(keep))
+            runs = [{"run": r, "edge_deg": math.degrees(self.info[r].edge_angle), "speed": self.info[r].speed}
+                    for r in self.run_ids]
+            part = TurnTrackExperiment(runs, tracks, sidecut_radius=self.sidecut_radius,
+                                       sidecut_depth=self.sidecut_depth, slope_deg=math.degrees(self.slope),
+                                       sigma=self.sigma, title=f"{self.title} ({name} half)", source=self.source,
+                                       anchors=self.anchors, lengths={r: self.info[r].length for r in self.run_ids},
+                                       start_headings=self.start_heading)
+            part.parent_index = np.concatenate(index)
+            parts.append(part)
+        return ("the first and the second half of every run (by arc length)", *parts)
 
     def group_label(self, group) -> str:
         return f"run {group}"
