@@ -70,14 +70,16 @@ def _turn(folder, effect, strength, seed):
 
 def test_a_shrinking_turn_taken_for_effective_radius_is_flagged_by_the_trend(tmp_path):
     """Radius shrinking at 3 x the noise (seed 9025): effective_radius takes up all but a misfit of
-    lambda ~ 36 that follows arc length; without the check the diagnosis would name effective_radius."""
+    lambda ~ 36 that follows arc length.  Without the trend check the split (first and second half of
+    every run) flags it too: the halves' radius scales differ."""
     case = _turn(tmp_path / "shrinking", "shrinking", 3.0, 9025)
     d = diagnose(case, feature_trend=True)
     assert d.final.effects == ("effective_radius",) and d.final.consistent
     assert d.verdict == "unexplained" and d.unexplained
     (s,) = [s for s in d.suspicions if s.check == "feature_trend"]
     assert "arc_length" in s.reason or "position" in s.reason
-    assert diagnose(case).verdict == "effective_radius"        # the check is off by default
+    plain = diagnose(case)                                     # the trend check is off by default
+    assert plain.verdict == "unexplained" and [s.check for s in plain.suspicions] == ["split"]
 
 
 def test_a_turn_without_effect_leaves_no_trend(tmp_path):
