@@ -60,7 +60,8 @@ def test_bare_skisnow_runs_the_demo_and_writes_its_report(tmp_path, monkeypatch,
 
 def test_feature_trend_flag_turns_a_trend_left_in_the_residuals_into_unexplained(tmp_path, capsys):
     """A turn whose radius shrinks along the track at 3 x the noise (seed 9025): effective_radius takes it
-    up all but a trend in arc length, which only --feature-trend tests (docs/diagnosis.md)."""
+    up all but a trend in arc length.  The split (first and second half of every run) flags it always;
+    --feature-trend adds the trend check, which flags it as well (docs/diagnosis.md)."""
     from analysis.track.benchmark_cases import SIGMA, write_noisy_case
     from analysis.track.synthetic import value_for_strength
 
@@ -75,5 +76,5 @@ def test_feature_trend_flag_turns_a_trend_left_in_the_residuals_into_unexplained
         verdicts[bool(flags)] = (doc["missing_effect"], doc["unexplained"],
                                  [s["check"] for s in doc["suspicious"]], doc["options"]["feature_trend"])
     capsys.readouterr()
-    assert verdicts[False] == ("effective_radius", False, [], False)
-    assert verdicts[True][1:] == (True, ["feature_trend"], True)
+    assert verdicts[False] == ("effective_radius", True, ["split"], False)
+    assert verdicts[True] == ("effective_radius", True, ["split", "feature_trend"], True)
