@@ -78,6 +78,14 @@ def _to_noise(experiment, residuals) -> tuple[np.ndarray, np.ndarray | None]:
     return np.asarray(residuals, dtype=float) / np.sqrt(np.asarray(share, dtype=float)), share
 
 
+def _declared_noise_check(experiment, model: ModelFit, groups, declared: float, alpha: float, mask=None):
+    """:func:`~analysis.diagnosis.whiteness.check_declared_noise` of ``model``'s residuals scaled back to the
+    noise (:func:`_to_noise`; the variance test then with no parameters subtracted)."""
+    scaled, share = _to_noise(experiment, model.residuals)
+    return check_declared_noise(scaled, groups, declared, mask=mask,
+                                n_parameters=model.n_parameters if share is None else 0.0, alpha=alpha)
+
+
 def _share(experiment) -> float:
     return OUTLIER_SHARE if getattr(experiment, "ordered", True) else OUTLIER_SHARE_UNORDERED
 
@@ -211,9 +219,7 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     if check_noise and experiment.sigma is not None and getattr(experiment, "ordered", True):
         # a declared noise level that is too low makes every effect look significant: judged first,
         # without a model (the white part of the residuals), and the diagnosis then estimates sigma
-        scaled, share = _to_noise(experiment, base.residuals)
-        noise_check = check_declared_noise(scaled, groups, experiment.sigma,
-                                           n_parameters=base.n_parameters if share is None else 0.0, alpha=alpha)
+        noise_check = _declared_noise_check(experiment, base, groups, experiment.sigma, alpha)
         if noise_check.misdeclared:
             say(f"the residuals' white noise is {noise_check.ratio:.2g} x the declared sigma: estimating sigma")
             experiment = experiment.with_sigma(None)
@@ -246,9 +252,7 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
     if noise_check is not None and noise_check.misdeclared and len(rungs) > 1:
         # the declared sigma judged again on what the effects found leave: a rough base misfit (a ski far
         # softer than its table, on 12 stations) raises the second differences as larger noise would
-        scaled, share = _to_noise(experiment, final.residuals)
-        recheck = check_declared_noise(scaled, groups, noise_check.declared, mask=final.mask,
-                                       n_parameters=final.n_parameters if share is None else 0.0, alpha=alpha)
+        recheck = _declared_noise_check(experiment, final, groups, noise_check.declared, alpha, mask=final.mask)
         # agrees: the white part within MISDECLARED_RATIO of it and the variance test passed (both needed:
         # the robust estimate from 40 second differences scatters by a quarter, so noise 2 x the declared
         # may show 1.5 x; its variance does not pass)

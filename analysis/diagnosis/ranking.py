@@ -252,17 +252,18 @@ def copies(current: ModelFit, model: ModelFit, effect: Effect) -> int:
     return int(round(m)) if abs(m - round(m)) < 1e-9 else 1
 
 
-def tested_parameters(current: ModelFit, model: ModelFit, effect: Effect) -> tuple[int, int]:
+def tested_parameters(current: ModelFit, model: ModelFit, effect: Effect) -> tuple[float, int]:
     """(interior, on their bound at the null) parameters the likelihood-ratio test is about: the
     effect's estimates in the fit (indexed copies ``k1[cam1]`` counted each) or, when the fit lists
-    none, its declared parameters times :func:`copies`; parameters undefined under the null left out."""
+    none, its declared parameters times :func:`copies`; parameters undefined under the null left out;
+    the effective parameters the fit adds beyond the named ones (:func:`effective_surplus`) interior."""
     bound = effect.on_bound() if effect.null_values else {p.name: False for p in effect.parameters}
     owned = [n.split("[", 1)[0] for n in model.fit.parameters if effect.owns(n)]
     if not owned:
         owned = [p.name for p in effect.parameters] * copies(current, model, effect)
     owned = [n for n in owned if n not in effect.undefined_at_null]
     kb = sum(bool(bound.get(n, False)) for n in owned)
-    return len(owned) - kb, kb
+    return len(owned) - kb + effective_surplus(current, model, effect), kb
 
 
 def effective_surplus(current: ModelFit, model: ModelFit, effect: Effect) -> float:
@@ -285,8 +286,8 @@ def score(current: ModelFit, model: ModelFit, effect: Effect, chain: Sequence[Ef
         return _score_restriction(current, model, effect, chain)
     lr = lr_statistic(current, model)
     ki, kb = tested_parameters(current, model, effect)
+    p = mixture_p_value(lr, ki, kb)
     surplus = effective_surplus(current, model, effect)
-    p = mixture_p_value(lr, ki + surplus, kb)
     how = ("chi-bar-squared mixture" if kb else "chi-square") if effect.null_values else \
         "chi-square (null values not declared)"
     if surplus:

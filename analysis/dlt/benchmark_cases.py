@@ -314,10 +314,10 @@ def independent_points(per_cell: int = 1, seed: int = 9000) -> list[dict]:
 def independent_detection_thresholds(design: str = "standard", seed: int = 7000) -> dict[str, float]:
     """{effect: c}: the likelihood-ratio statistic the engine needs to name each library effect (its p-value
     below alpha over the ranked effects, over the alternatives too, and ΔAIC < 0: :func:`.detection.lr_threshold`;
-    effective parameters beyond the named ones counted as tested, :func:`.ranking.effective_surplus`),
+    effective parameters beyond the named ones counted as tested, :func:`.ranking.tested_parameters`),
     read off the first ranking of the diagnosis of a no-effect recording of ``design``."""
     from ..diagnosis.detection import lr_threshold
-    from ..diagnosis.ranking import effective_surplus, tested_parameters
+    from ..diagnosis.ranking import tested_parameters
     from .independent import Truth, write_independent_case
 
     d, _ = diagnose_written(lambda folder: write_independent_case(folder, _scene({}, design), Truth(), seed=seed))
@@ -326,7 +326,6 @@ def independent_detection_thresholds(design: str = "standard", seed: int = 7000)
         if row.effect.constrains:
             continue
         ki, kb = tested_parameters(d.ranking.current, row.model, row.effect)
-        ki += effective_surplus(d.ranking.current, row.model, row.effect)
         alternatives = int(row.model.fit.extra.get("alternatives", {}).get(row.id, 1))
         out[row.id] = lr_threshold(d.ranking.threshold / alternatives, ki, kb,
                                    int(round(row.model.n_parameters - d.ranking.current.n_parameters)))
