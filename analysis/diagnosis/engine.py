@@ -90,10 +90,14 @@ def _share(experiment) -> float:
     return OUTLIER_SHARE if getattr(experiment, "ordered", True) else OUTLIER_SHARE_UNORDERED
 
 
-def _model_outliers(experiment, model: ModelFit, flagged) -> np.ndarray:
+def _model_outliers(experiment, model: ModelFit, flagged, readmit=None) -> np.ndarray:
     """Gross errors judged against a model that fits the rest: |r_i| > OUTLIER_THRESHOLD
     sigma sqrt(1 - h_ii) (h the leverage of the fit).  Used only when the robust scale of
-    the model's residuals (1.4826 MAD) is within 1.5 sigma, i.e. the model is not itself off."""
+    the model's residuals (1.4826 MAD) is within 1.5 sigma, i.e. the model is not itself off.
+
+    ``readmit``: points left out earlier (judged against their neighbours on the base model's
+    misfit) that are taken back when this model predicts them within OUTLIER_THRESHOLD sigma
+    sqrt(1 + h_i) (h_i = j_i^T (J^T J)^-1 j_i, the prediction variance of a point outside the fit)."""
     groups = np.asarray(experiment.groups)
     r = model.residuals
     sigma = experiment.sigma or model.noise.sigma
@@ -102,13 +106,21 @@ def _model_outliers(experiment, model: ModelFit, flagged) -> np.ndarray:
     J = model.fit.jacobian
     if not scale <= 1.5 * sigma:
         return flagged
-    h = np.zeros(r.size)
-    if J is not None:          # without a Jacobian the leverage is taken as 0 (conservative)
+    spread = np.ones(r.size)   # var(r_i) / sigma^2: 1 - h_ii in the fit, 1 + h_i outside it
+    if J is not None and J.shape[1]:          # without a Jacobian the leverage is taken as 0
         J = np.asarray(J, dtype=float)
-        q, _ = np.linalg.qr(J[used]) if J.shape[1] else (np.zeros((used.sum(), 0)), None)
-        h[used] = np.sum(q * q, axis=1)
-    z = np.abs(r) / (sigma * np.sqrt(np.clip(1.0 - h, 1e-6, None)))
+        q, rr = np.linalg.qr(J[used])
+        spread[used] = 1.0 - np.sum(q * q, axis=1)
+        if np.any(~used):
+            try:
+                w = np.linalg.solve(rr.T, J[~used].T)          # R^-T j_i for the points outside the fit
+                spread[~used] = 1.0 + np.sum(w * w, axis=0)
+            except np.linalg.LinAlgError:
+                pass
+    z = np.abs(r) / (sigma * np.sqrt(np.clip(spread, 1e-6, None)))
     out = flagged | (z > OUTLIER_THRESHOLD)
+    if readmit is not None:
+        out &= ~(np.asarray(readmit, dtype=bool) & (z <= OUTLIER_THRESHOLD))
     return out if out.sum() <= max(OUTLIER_FEW, _share(experiment) * r.size) else flagged
 
 
@@ -237,15 +249,19 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
                          options=options, say=say, base=base)
         if not outliers:
             break
-        # outliers are judged again against the best model found (a point off the final model)
+        # outliers are judged again against the best model found: a point off it is left out, and a point
+        # left out on the base model's misfit that it predicts within the threshold is taken back
         rungs_, rankings_ = ladder[0], ladder[1]
         best = min([rungs_[-1].model] + [r.rows[0].model for r in rankings_[-1:] if r.rows], key=lambda m: m.rms)
-        new = _model_outliers(experiment, best, _outliers(experiment, best.residuals, groups, flagged))
-        if not np.any(new & ~flagged):
+        judged = _model_outliers(experiment, best, _outliers(experiment, best.residuals, groups, flagged),
+                                 readmit=flagged)
+        if np.array_equal(judged, flagged) or attempt == OUTLIER_PASSES - 1:
             break
-        flagged = flagged | new
+        back, new = int(np.sum(flagged & ~judged)), int(np.sum(judged & ~flagged))
+        flagged = judged
         base = None
-        say(f"leaving out {int(flagged.sum())} outlier(s) and starting again")
+        say(", ".join(([f"taking back {back} point(s) that {best.label} predicts"] if back else [])
+                      + ([f"leaving out {new} more outlier(s)"] if new else [])) + "; starting again")
     rungs, rankings, steps, auto_added, stopped_confounded = ladder
     base = rungs[0].model
     final = rungs[-1].model

@@ -172,3 +172,31 @@ def test_a_rough_base_misfit_does_not_set_the_declared_noise_aside_for_good():
     assert planted.size == 3 and set(planted) <= {o["index"] for o in d.outliers}
     assert d.final.rms < 1.2 * 0.1
     assert any("run again with the declared sigma" in n for n in d.notes)
+
+
+def test_points_left_out_on_the_base_misfit_are_taken_back_when_the_effect_fits_them():
+    """A transient at the start of every series (1.5 decaying over 0.05 in x: the first point 15 sigma up,
+    the second 3 sigma) puts the first point of one series farther than 5 sigma off its neighbours' local
+    quadratic on the base model, so it is left out with the three gross errors of 10 sigma inside the
+    series; once the transient is found that point lies within the noise of the model and is taken back,
+    while the gross errors stay out."""
+    from analysis.fitting import Parameter
+
+    from .toy import ToyEffect
+
+    class Start(ToyEffect):
+        def shape(self, values, x):
+            return values["a"] * np.exp(-(x + 1.0) / 0.05)
+
+    start = Start("start", ("toy",), (Parameter("a", 0.1, -5.0, 5.0),), null_values=(0.0,), signature="x")
+    clean = toy_data(seed=4, sigma=0.1)
+    transient = 1.5 * np.exp(-(clean.x + 1.0) / 0.05)
+    exp = with_outliers(ToyExperiment(clean.x, clean.y + transient, clean.groups, 0.1), seed=4)
+    planted = set(np.flatnonzero(np.abs(exp.y - clean.y - transient) > 0.5))
+    said = []
+    d = diagnose(exp, candidates=CANDIDATES + [start], progress=said.append)
+    assert "leaving out 4 outlier(s); refitting the base model" in said
+    assert any(s.startswith("taking back 1 point(s)") for s in said)
+    assert d.missing_effect == "start" and not d.unexplained
+    assert len(planted) == 3 and {o["index"] for o in d.outliers} == planted
+    assert d.final.values["a"] == pytest.approx(1.5, abs=3 * d.final.fit.parameters["a"].stderr)
