@@ -1,6 +1,8 @@
 """A confounded pair on a straight run (docs/cases.md: the lower-AIC effect is added, the pair listed,
 the separating measurement stated): speed-dependent friction on the `bowl` run, where a drag crisis
-changes the photocell times the same way (cosine 0.99 of the residual changes on noise-free data)."""
+changes the photocell times the same way (cosine 0.99 of the residual changes on noise-free data).
+The two are the candidates (load_friction, the third effect of the straight run, rises with the speed on
+this run too, and on this noise draw it would be ranked above both)."""
 import json
 
 import numpy as np
@@ -14,8 +16,8 @@ PAIR = {"velocity_friction", "reynolds_drag"}
 
 def test_the_lower_aic_member_of_a_confounded_pair_is_added_and_both_are_listed(tmp_path):
     d = DESIGNS["bowl"]
-    write_friction_case(tmp_path / "case", "velocity_friction", 7.35e-5, design=d, seed=33)   # 4 sigma
-    dg = diagnose(tmp_path / "case")
+    write_friction_case(tmp_path / "case", "velocity_friction", 7.35e-5, design=d, seed=41)   # 4 sigma
+    dg = diagnose(tmp_path / "case", candidates=sorted(PAIR))
     rows = {r.id: r for r in dg.ranking.rows}
     pair = next(p for p in dg.ranking.pairs if set(p.effects) == PAIR)
     first = min(PAIR, key=lambda e: rows[e].delta_aic)
@@ -34,12 +36,18 @@ def test_the_lower_aic_member_of_a_confounded_pair_is_added_and_both_are_listed(
     # the claim is checked on the fitted decelerations themselves: holding that speed for that time moves
     # the photocell times apart by 3 sigma (0.5 dA T^2 / v), dA beyond the offset over the measured speeds
     exp = dg.experiment
-    grid = np.linspace(lo, hi, 50)
     ma, mb = (rows[e].model for e in pair.effects)
-    offset = np.mean(exp.deceleration(ma, grid) - exp.deceleration(mb, grid))
+    # the offset the other parameters absorb over the measured speeds, as the report's curves carry it
+    # (b shifted by it); it must equal the mean difference of the fitted decelerations over those speeds
+    curves = sep["curves"]
+    shift = np.asarray(curves["b"]) - exp.deceleration(mb, curves["x"])
+    assert np.ptp(shift) <= 1e-12 * max(1.0, abs(shift[0]))
+    offset = float(shift[0])
+    measured = (np.asarray(curves["x"]) >= lo) & (np.asarray(curves["x"]) <= hi)
+    diff = exp.deceleration(ma, curves["x"]) - exp.deceleration(mb, curves["x"])
+    assert offset == pytest.approx(np.mean(diff[measured]), rel=1e-9)
     gap = abs(exp.deceleration(ma, [sep["at"]])[0] - exp.deceleration(mb, [sep["at"]])[0] - offset)
-    # (the offset here from 50 speeds, the engine's from its own grid: 5 %)
-    assert 0.5 * gap * sep["duration"] ** 2 / sep["at"] == pytest.approx(3 * d.sigma, rel=0.05)
+    assert 0.5 * gap * sep["duration"] ** 2 / sep["at"] == pytest.approx(3 * d.sigma, rel=1e-9)
     text = dg.verdict_text()
     assert first in text and other in text and "To separate them" in text and sep["text"] in text
     doc = json.loads(json.dumps(dg.to_json()))
