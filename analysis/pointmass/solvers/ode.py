@@ -9,12 +9,15 @@ comes to rest (v = 0), or would leave the surface (the normal force per unit
 mass from the constraint changes sign): these are reported in
 ``Trajectory.stop``, never integrated through.
 
-The sensitivities are error-controlled at an absolute tolerance of their own
-(``sensitivity_atol``, default 1e-6 in their units, e.g. m per unit of mu): a
-Jacobian needs about six digits, and their right-hand side contains the third
-derivative of the profile, only once continuously differentiable across the
-knots of a tabulated profile, where holding them to the states' 1e-9 costs two
-to three times the steps for digits nobody uses (the states keep rtol/atol).
+The sensitivities are error-controlled at tolerances of their own
+(``sensitivity_atol``, default 1e-6 in their units, e.g. m per unit of mu, and
+``sensitivity_rtol``, default 1e-7): a Jacobian needs about six digits, and their
+right-hand side contains the third derivative of the profile, which jumps at the
+knots of a tabulated profile, where holding them to the states' 1e-9 costs about
+twice the steps (most of them rejected at a knot) for digits nobody uses; the
+states keep rtol/atol.  (On the 342 m run of the benchmark with load_friction:
+1262 -> 758 evaluations, the Jacobian within 6e-6 of its value at 1e-12, the
+photocell times within 2e-3 of the timing noise.)
 """
 from __future__ import annotations
 
@@ -28,10 +31,11 @@ from .trajectory import StopInfo, Trajectory
 
 def solve_ode(model, p, *, t_end: float, q_stop: float | None = None, sensitivities: bool = True,
               rtol: float = 1e-9, atol: float = 1e-9, method: str = "DOP853",
-              sensitivity_atol: float = 1e-6) -> Trajectory:
+              sensitivity_atol: float = 1e-6, sensitivity_rtol: float = 1e-7) -> Trajectory:
     """Integrate ``model`` with parameter vector ``p`` from t = 0 to ``t_end`` or a terminal event.
 
-    ``atol`` holds for the states (q, v), ``max(atol, sensitivity_atol)`` for the sensitivities."""
+    ``rtol``/``atol`` hold for the states (q, v), ``max(rtol, sensitivity_rtol)`` and
+    ``max(atol, sensitivity_atol)`` for the sensitivities."""
     p = np.asarray(p, dtype=float)
     p_list = p.tolist()
     geom = model.geometry
@@ -41,6 +45,8 @@ def solve_ode(model, p, *, t_end: float, q_stop: float | None = None, sensitivit
     y = model.initial_state(p, sensitivities)
     tolerance = np.full(y.size, max(atol, sensitivity_atol))
     tolerance[:2] = atol
+    relative = np.full(y.size, max(rtol, sensitivity_rtol))
+    relative[:2] = rtol
     if not np.isfinite(t_end) or t_end <= 0:
         raise ValueError(f"t_end must be a finite time > 0, got {t_end}")
 
@@ -69,7 +75,7 @@ def solve_ode(model, p, *, t_end: float, q_stop: float | None = None, sensitivit
     for t0, t1 in zip(edges[:-1], edges[1:]):
         tw = 0.5 * (t0 + t1)
         rhs = lambda t, yy, tw=tw: model.rhs(t, tw, yy.tolist(), p_list, sensitivities)
-        sol = solve_ivp(rhs, (t0, t1), y, method=method, rtol=rtol, atol=tolerance,
+        sol = solve_ivp(rhs, (t0, t1), y, method=method, rtol=relative, atol=tolerance,
                         dense_output=True, events=events)
         nfev += sol.nfev
         if sol.status < 0:
