@@ -90,15 +90,35 @@ def _share(experiment) -> float:
     return OUTLIER_SHARE if getattr(experiment, "ordered", True) else OUTLIER_SHARE_UNORDERED
 
 
+def _leverages(J, used) -> tuple[np.ndarray, np.ndarray]:
+    """(h, judgeable): h_ii of the fit's rows (``used``) from the SVD of those rows truncated at their
+    rank, and for the other rows whether they lie in the fitted rows' row space (a row outside it belongs
+    to a point that alone would determine a parameter: the fit cannot judge it)."""
+    h = np.zeros(J.shape[0])
+    judgeable = np.ones(J.shape[0], dtype=bool)
+    if not J.shape[1] or not used.any():
+        return h, judgeable
+    u, s, vt = np.linalg.svd(J[used], full_matrices=False)
+    rank = int(np.sum(s > s[0] * 1e-10)) if s.size and s[0] > 0 else 0
+    h[used] = np.sum(u[:, :rank] ** 2, axis=1)
+    if np.any(~used):
+        j = J[~used]
+        off = np.linalg.norm(j - (j @ vt[:rank].T) @ vt[:rank], axis=1)
+        judgeable[~used] = off <= 1e-8 * np.maximum(np.linalg.norm(j, axis=1), 1e-300)
+    return h, judgeable
+
+
 def _model_outliers(experiment, model: ModelFit, flagged, readmit=None) -> np.ndarray:
     """Gross errors judged against a model that fits the rest: |r_i| > OUTLIER_THRESHOLD
     sigma sqrt(1 - h_ii) (h the leverage of the fit).  Used only when the robust scale of
     the model's residuals (1.4826 MAD) is within 1.5 sigma, i.e. the model is not itself off.
 
-    ``readmit``: points left out earlier (judged against their neighbours on the base model's
-    misfit) that are taken back when this model predicts them within OUTLIER_THRESHOLD sigma
-    sqrt(1 + h_i) (h_i = j_i^T (J^T J)^-1 j_i, the prediction variance of a point outside the fit)."""
-    groups = np.asarray(experiment.groups)
+    ``readmit``: points left out before (judged against their neighbours on the base model's misfit) or
+    taken back before.  One of them out of the fit is taken back when this model passes within
+    OUTLIER_THRESHOLD sigma of it (the spread of the model's prediction there, sigma^2 h_i, is not
+    allowed for: a point the others predict poorly comes back only close to that prediction) and the fit
+    could judge it (its Jacobian row lies in the fitted rows' row space); one in the fit stays in when
+    within OUTLIER_THRESHOLD sigma sqrt(1 - h_ii)."""
     r = model.residuals
     sigma = experiment.sigma or model.noise.sigma
     used = ~flagged
@@ -106,21 +126,28 @@ def _model_outliers(experiment, model: ModelFit, flagged, readmit=None) -> np.nd
     J = model.fit.jacobian
     if not scale <= 1.5 * sigma:
         return flagged
-    spread = np.ones(r.size)   # var(r_i) / sigma^2: 1 - h_ii in the fit, 1 + h_i outside it
-    if J is not None and J.shape[1]:          # without a Jacobian the leverage is taken as 0
+    spread = np.ones(r.size)   # var(r_i) / sigma^2 allowed for: 1 - h_ii in the fit, 1 outside it
+    judgeable = ~used
+    if J is not None and np.asarray(J).shape[1]:   # without a Jacobian the leverage is taken as 0
         J = np.asarray(J, dtype=float)
-        q, rr = np.linalg.qr(J[used])
-        spread[used] = 1.0 - np.sum(q * q, axis=1)
         if np.any(~used):
+            # the fit's Jacobian carries its weights: the rows left out are zero there, so they are
+            # evaluated again without weights (if that fails, no point is taken back)
+            J = J.copy()
             try:
-                w = np.linalg.solve(rr.T, J[~used].T)          # R^-T j_i for the points outside the fit
-                spread[~used] = 1.0 + np.sum(w * w, axis=0)
-            except np.linalg.LinAlgError:
-                pass
+                J[~used] = np.asarray(experiment.jacobian(model.values, model.effect_objects, model.fit.names,
+                                                          r0=r), dtype=float)[~used]
+                rows_out = True
+            except (ValueError, ArithmeticError, RuntimeError):
+                rows_out = False
+        h, in_space = _leverages(J, used)
+        spread[used] = 1.0 - h[used]
+        judgeable = ~used & in_space & rows_out if np.any(~used) else judgeable
     z = np.abs(r) / (sigma * np.sqrt(np.clip(spread, 1e-6, None)))
     out = flagged | (z > OUTLIER_THRESHOLD)
     if readmit is not None:
-        out &= ~(np.asarray(readmit, dtype=bool) & (z <= OUTLIER_THRESHOLD))
+        readmit = np.asarray(readmit, dtype=bool)
+        out &= ~(readmit & (z <= OUTLIER_THRESHOLD) & (judgeable | used))
     return out if out.sum() <= max(OUTLIER_FEW, _share(experiment) * r.size) else flagged
 
 
@@ -243,6 +270,7 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
         if flagged.any():
             say(f"leaving out {int(flagged.sum())} outlier(s); refitting the base model")
             base = evaluate_model(experiment, [], starts=[base.values], weights=(~flagged).astype(float), **options)
+    taken_back = np.zeros(groups.size, dtype=bool)   # points taken back: judged by the model, not the neighbours
     for attempt in range(OUTLIER_PASSES):
         ladder = _ladder(experiment, added_by_user, pool, flagged, auto=auto, max_effects=max_effects,
                          rank_options=dict(p_value=p_value, bootstrap=bootstrap, profiles=profiles, seed=seed),
@@ -254,10 +282,11 @@ def diagnose(target, *, add: Sequence[str | Effect] = (), candidates: Sequence[s
         rungs_, rankings_ = ladder[0], ladder[1]
         best = min([rungs_[-1].model] + [r.rows[0].model for r in rankings_[-1:] if r.rows], key=lambda m: m.rms)
         judged = _model_outliers(experiment, best, _outliers(experiment, best.residuals, groups, flagged),
-                                 readmit=flagged)
+                                 readmit=flagged | taken_back)
         if np.array_equal(judged, flagged) or attempt == OUTLIER_PASSES - 1:
             break
         back, new = int(np.sum(flagged & ~judged)), int(np.sum(judged & ~flagged))
+        taken_back |= flagged & ~judged
         flagged = judged
         base = None
         say(", ".join(([f"taking back {back} point(s) that {best.label} predicts"] if back else [])

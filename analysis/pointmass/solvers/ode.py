@@ -47,6 +47,8 @@ def solve_ode(model, p, *, t_end: float, q_stop: float | None = None, sensitivit
     tolerance[:2] = atol
     relative = np.full(y.size, max(rtol, sensitivity_rtol))
     relative[:2] = rtol
+    if method in ("Radau", "BDF"):     # their step control takes one relative tolerance only
+        relative = rtol
     if not np.isfinite(t_end) or t_end <= 0:
         raise ValueError(f"t_end must be a finite time > 0, got {t_end}")
 

@@ -200,3 +200,69 @@ def test_points_left_out_on_the_base_misfit_are_taken_back_when_the_effect_fits_
     assert d.missing_effect == "start" and not d.unexplained
     assert len(planted) == 3 and {o["index"] for o in d.outliers} == planted
     assert d.final.values["a"] == pytest.approx(1.5, abs=3 * d.final.fit.parameters["a"].stderr)
+
+
+def _line(x, y, sigma=0.1):
+    return ToyExperiment(np.asarray(x, float), np.asarray(y, float), np.zeros(len(x), dtype=int), sigma)
+
+
+def test_a_point_left_out_comes_back_only_close_to_the_models_prediction():
+    """One series of 8 points on a line, the last left out: the line through the other 7 predicts it with
+    a spread of sigma sqrt(h), h = 1/7 + (x - mean)^2 / Sxx = 0.714.  That spread is not allowed for: 4.5
+    sigma off the prediction the point is taken back, 5.5 sigma off it stays out (with the spread allowed
+    for, 5.5 / sqrt(1.714) = 4.2 would have brought it back)."""
+    from analysis.diagnosis.engine import _model_outliers
+    from analysis.diagnosis.model_fit import evaluate_model
+
+    x = np.linspace(-1.0, 1.0, 8)
+    others = x[:-1]
+    h = 1 / 7 + (x[-1] - others.mean()) ** 2 / np.sum((others - others.mean()) ** 2)
+    assert h == pytest.approx(0.7143, abs=1e-4)
+    flagged = np.zeros(8, dtype=bool)
+    flagged[-1] = True
+    for off, back in ((4.5, True), (5.5, False)):
+        y = 0.3 + 0.7 * x
+        y[-1] += off * 0.1
+        exp = _line(x, y)
+        model = evaluate_model(exp, [], weights=(~flagged).astype(float))
+        assert abs(model.residuals[-1]) / 0.1 == pytest.approx(off, abs=1e-6)
+        judged = _model_outliers(exp, model, flagged, readmit=flagged)
+        assert (not judged[-1]) is back, off
+
+
+def test_a_point_that_alone_fixes_a_parameter_is_not_taken_back():
+    """The transient of the start of a series seen only by its first point: left out, nothing else
+    determines the transient's size, so the fit cannot judge the point (its row lies outside the others'
+    row space) and it stays out, however well the fitted value happens to match."""
+    from analysis.diagnosis.engine import _model_outliers
+    from analysis.diagnosis.model_fit import evaluate_model
+    from analysis.fitting import Parameter
+
+    from .toy import ToyEffect
+
+    class FirstOnly(ToyEffect):
+        def shape(self, values, x):
+            return values["a"] * (x <= -1.0 + 1e-12)
+
+    first = FirstOnly("first", ("toy",), (Parameter("a", 2.0, -5.0, 5.0),), null_values=(0.0,))
+    x = np.linspace(-1.0, 1.0, 25)
+    exp = _line(x, 0.3 + 0.7 * x + 2.0 * (x <= -1.0 + 1e-12))
+    flagged = np.zeros(25, dtype=bool)
+    flagged[0] = True
+    model = evaluate_model(exp, [first], weights=(~flagged).astype(float))
+    assert abs(model.residuals[0]) < 0.1       # the start value stands, and matches: no evidence either way
+    assert _model_outliers(exp, model, flagged, readmit=flagged)[0]
+
+
+def test_a_parameter_the_data_do_not_determine_flags_no_clean_point():
+    """A dead effect (a zero column in the Jacobian) on clean data: the leverages come from the fit's rank,
+    so no point's allowance shrinks towards zero and nothing is flagged."""
+    from analysis.diagnosis.engine import _model_outliers
+    from analysis.diagnosis.model_fit import evaluate_model
+
+    from .toy import DEAD
+
+    for seed in range(6):
+        exp = toy_data(seed=seed, sigma=0.1)
+        model = evaluate_model(exp, [DEAD])
+        assert not _model_outliers(exp, model, np.zeros(exp.y.size, dtype=bool)).any(), seed
