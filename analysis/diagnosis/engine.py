@@ -127,7 +127,7 @@ def _model_outliers(experiment, model: ModelFit, flagged, readmit=None) -> np.nd
     if not scale <= 1.5 * sigma:
         return flagged
     spread = np.ones(r.size)   # var(r_i) / sigma^2 allowed for: 1 - h_ii in the fit, 1 outside it
-    judgeable = ~used
+    judgeable = ~used          # the points left out that the fit can judge
     if J is not None and np.asarray(J).shape[1]:   # without a Jacobian the leverage is taken as 0
         J = np.asarray(J, dtype=float)
         if np.any(~used):
@@ -137,12 +137,11 @@ def _model_outliers(experiment, model: ModelFit, flagged, readmit=None) -> np.nd
             try:
                 J[~used] = np.asarray(experiment.jacobian(model.values, model.effect_objects, model.fit.names,
                                                           r0=r), dtype=float)[~used]
-                rows_out = True
             except (ValueError, ArithmeticError, RuntimeError):
-                rows_out = False
+                judgeable = np.zeros(r.size, dtype=bool)
         h, in_space = _leverages(J, used)
         spread[used] = 1.0 - h[used]
-        judgeable = ~used & in_space & rows_out if np.any(~used) else judgeable
+        judgeable &= in_space
     z = np.abs(r) / (sigma * np.sqrt(np.clip(spread, 1e-6, None)))
     out = flagged | (z > OUTLIER_THRESHOLD)
     if readmit is not None:
