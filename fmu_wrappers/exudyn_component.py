@@ -78,6 +78,14 @@ class ExudynComponent(Component):
     def _set_history_state(self, arrays: dict[str, np.ndarray]) -> None:
         """Restore ``_history_state``."""
 
+    def _checkpoint_history(self) -> None:
+        """Remember the history before a step, for ``_rollback_history`` if it fails (by default a
+        copy of ``_history_state``; a subclass with a long history may journal instead)."""
+        self._history_mark = self._history_state()
+
+    def _rollback_history(self) -> None:
+        self._set_history_state(self._history_mark)
+
     def _end_of_step(self) -> None:
         """Update Python-side history after a successful step (e.g. the snow's memory)."""
 
@@ -101,12 +109,12 @@ class ExudynComponent(Component):
         if limit > 0 and dt > limit * (1.0 + 1e-12):
             raise StepRejected(f"{self.model_name}: communication step {dt:.6g} s is longer than "
                                f"max_communication_step = {limit:.6g} s")
-        history = self._history_state()
+        self._checkpoint_history()
         self._apply_inputs()
         try:
             self.stepper.step(dt)
         except StepFailed as exc:
-            self._set_history_state(history)
+            self._rollback_history()
             raise StepRejected(f"{self.model_name}: {exc}") from None
         self._end_of_step()
 

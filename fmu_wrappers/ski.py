@@ -170,6 +170,14 @@ class SnowSystemComponent(ExudynComponent):
         except (KeyError, ValueError) as exc:
             raise ComponentError(f"{self.model_name}: the saved state does not fit this model: {exc}") from None
 
+    def _checkpoint_history(self):
+        if self.model is not None:
+            self.model.checkpoint_history()
+
+    def _rollback_history(self):
+        if self.model is not None:
+            self.model.rollback_history()
+
 
 #: the ski FMU's own variables (after the shared ones of snow_parameters())
 SKI_VARIABLES = (

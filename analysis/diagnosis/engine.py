@@ -27,7 +27,7 @@ from .decision import Step, beyond_model_error, next_step, verdict
 from .detection import detection_limits
 from .effect import Effect
 from .experiment import Experiment
-from .model_fit import ModelFit, evaluate_model
+from .model_fit import ModelFit, evaluate_model, leverages
 from .ranking import effect_starts, rank_effects
 from .registry import effects_for, experiment_factory, get_effect
 from .result import Diagnosis, Rung
@@ -90,24 +90,6 @@ def _share(experiment) -> float:
     return OUTLIER_SHARE if getattr(experiment, "ordered", True) else OUTLIER_SHARE_UNORDERED
 
 
-def _leverages(J, used) -> tuple[np.ndarray, np.ndarray]:
-    """(h, judgeable): h_ii of the fit's rows (``used``) from the SVD of those rows truncated at their
-    rank, and for the other rows whether they lie in the fitted rows' row space (a row outside it belongs
-    to a point that alone would determine a parameter: the fit cannot judge it)."""
-    h = np.zeros(J.shape[0])
-    judgeable = np.ones(J.shape[0], dtype=bool)
-    if not J.shape[1] or not used.any():
-        return h, judgeable
-    u, s, vt = np.linalg.svd(J[used], full_matrices=False)
-    rank = int(np.sum(s > s[0] * 1e-10)) if s.size and s[0] > 0 else 0
-    h[used] = np.sum(u[:, :rank] ** 2, axis=1)
-    if np.any(~used):
-        j = J[~used]
-        off = np.linalg.norm(j - (j @ vt[:rank].T) @ vt[:rank], axis=1)
-        judgeable[~used] = off <= 1e-8 * np.maximum(np.linalg.norm(j, axis=1), 1e-300)
-    return h, judgeable
-
-
 def _model_outliers(experiment, model: ModelFit, flagged, readmit=None) -> np.ndarray:
     """Gross errors judged against a model that fits the rest: |r_i| > OUTLIER_THRESHOLD
     sigma sqrt(1 - h_ii) (h the leverage of the fit).  Used only when the robust scale of
@@ -139,7 +121,7 @@ def _model_outliers(experiment, model: ModelFit, flagged, readmit=None) -> np.nd
                                                           r0=r), dtype=float)[~used]
             except (ValueError, ArithmeticError, RuntimeError):
                 judgeable = np.zeros(r.size, dtype=bool)
-        h, in_space = _leverages(J, used)
+        h, in_space = leverages(J, used)
         spread[used] = 1.0 - h[used]
         judgeable &= in_space
     z = np.abs(r) / (sigma * np.sqrt(np.clip(spread, 1e-6, None)))

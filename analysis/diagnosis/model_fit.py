@@ -239,6 +239,24 @@ def noise_aware_estimates(fit: FitResult, groups: np.ndarray, mask: np.ndarray, 
     return out
 
 
+def leverages(J: np.ndarray, used: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(h, judgeable): h_ii of the fit's rows (``used``) from the SVD of those rows truncated at their
+    rank, and for the other rows whether they lie in the fitted rows' row space (a row outside it belongs
+    to a point that alone would determine a parameter: the fit cannot judge it)."""
+    h = np.zeros(J.shape[0])
+    judgeable = np.ones(J.shape[0], dtype=bool)
+    if not J.shape[1] or not used.any():
+        return h, judgeable
+    u, s, vt = np.linalg.svd(J[used], full_matrices=False)
+    rank = int(np.sum(s > s[0] * 1e-10)) if s.size and s[0] > 0 else 0
+    h[used] = np.sum(u[:, :rank] ** 2, axis=1)
+    if np.any(~used):
+        j = J[~used]
+        off = np.linalg.norm(j - (j @ vt[:rank].T) @ vt[:rank], axis=1)
+        judgeable[~used] = off <= 1e-8 * np.maximum(np.linalg.norm(j, axis=1), 1e-300)
+    return h, judgeable
+
+
 def loo_rms(J: np.ndarray | None, r: np.ndarray, groups: np.ndarray, mask: np.ndarray,
             is_local: Sequence[bool], owner: Sequence[Any]) -> float | None:
     """Root-mean-square leave-one-series-out prediction error, linearized at the fit.
@@ -258,8 +276,9 @@ def loo_rms(J: np.ndarray | None, r: np.ndarray, groups: np.ndarray, mask: np.nd
     parts = series(groups, mask)
     if len(parts) == 1 and not any(is_local):
         ix = parts[0]
-        q, _ = np.linalg.qr(J[ix]) if J.shape[1] else (np.zeros((ix.size, 0)), None)
-        h = np.sum(q * q, axis=1)
+        used = np.zeros(J.shape[0], dtype=bool)
+        used[ix] = True
+        h = leverages(J, used)[0][ix]          # at the rank of J (a confounded pair counts once)
         e = r[ix] / np.clip(1.0 - h, 1e-9, None)
         return math.sqrt(float(e @ e) / ix.size) if ix.size else None
     glob = [j for j in range(J.shape[1]) if not is_local[j]]

@@ -287,21 +287,42 @@ class SnowContactSystem:
 
     # -- history beyond Exudyn's coordinates (for save/restore) ---------------------------------
     def history_state(self) -> dict[str, np.ndarray]:
-        state = dict(self.frame.get_state())
-        state["step_start"] = np.array([self.step_start])
+        state = self._history_besides_groove()
         if self.groove is not None:
             state.update(self.groove.get_arrays())
+        return state
+
+    def set_history_state(self, state: dict[str, np.ndarray]) -> None:
+        self._set_history_besides_groove(state)
+        if self.groove is not None:
+            self.groove.set_arrays(state)
+
+    def checkpoint_history(self) -> None:
+        """Remember the history for :meth:`rollback_history` (a step that may fail) without
+        copying the groove (``SnowGroove.checkpoint``): what a step costs stays independent of
+        the length of the track."""
+        self._history_mark = self._history_besides_groove()
+        if self.groove is not None:
+            self.groove.checkpoint()
+
+    def rollback_history(self) -> None:
+        """Return to the history of the last :meth:`checkpoint_history`, bit for bit."""
+        self._set_history_besides_groove(self._history_mark)
+        if self.groove is not None:
+            self.groove.rollback()
+
+    def _history_besides_groove(self) -> dict[str, np.ndarray]:
+        state = dict(self.frame.get_state())
+        state["step_start"] = np.array([self.step_start])
         if self.guidance is not None:
             state.update(self.foundation.wall.arrays())
         return state
 
-    def set_history_state(self, state: dict[str, np.ndarray]) -> None:
+    def _set_history_besides_groove(self, state: dict[str, np.ndarray]) -> None:
         if "step_start" in state:
             self.step_start = float(np.ravel(state["step_start"])[0])
         if self.frame.moving:
             self.frame.set_state(state)
-        if self.groove is not None:
-            self.groove.set_arrays(state)
         if self.guidance is not None:
             from ..foundation import WallState
             self.foundation.wall = WallState.from_arrays(state, len(self.foundation.maps))

@@ -20,7 +20,10 @@ law's initial state.
   ski has there.
 
 Saving and restoring (an FMU's state) preserves the tiles in their order of
-creation, so that a restored groove continues bit for bit.
+creation, so that a restored groove continues bit for bit.  ``checkpoint()``
+and ``rollback()`` return to an earlier groove without copying all of it (a
+step that fails): the groove then keeps a copy of each tile only when the
+first write after the checkpoint touches it.
 
 The state's penetrations are those of the law (normal to the running
 surface, Eq. 5.7); a groove pressed at one edge angle and read at another is
@@ -73,6 +76,27 @@ class SnowGroove:
         self.keys: list[tuple[int, int]] = [(0, 0)]        # keys[slot]; slot 0 is the virgin tile
         self.table = np.zeros((0, 0), dtype=np.int64)       # slot of tile (ti - t0, tj - u0)
         self.t0 = self.u0 = 0
+        self._mark: tuple[int, dict[int, np.ndarray]] | None = None
+
+    # -- a cheap way back (a failed step) ------------------------------------------------------
+    def checkpoint(self) -> None:
+        """Remember the groove as it is now, for :meth:`rollback` (replaces an earlier checkpoint)."""
+        self._mark = (self.n_slots, {})
+
+    def rollback(self) -> None:
+        """Return to the groove of the last :meth:`checkpoint`, bit for bit (tiles, their order)."""
+        if self._mark is None:
+            raise RuntimeError("SnowGroove.rollback: no checkpoint since the groove was created, "
+                               "cleared or restored")
+        n, saved = self._mark
+        for slot, data in saved.items():
+            self.store[slot] = data
+        for a, b in self.keys[n:]:
+            self.table[a - self.t0, b - self.u0] = 0
+        self.store[n:self.n_slots] = self._initial[None, :, None, None]
+        del self.keys[n:]
+        self.n_slots = n
+        self._mark = (n, {})
 
     def _new_tiles(self, k: int) -> np.ndarray:
         return np.broadcast_to(self._initial[None, :, None, None],
@@ -179,6 +203,11 @@ class SnowGroove:
         ti, tj, li, lj = self._locate(i, j)
         self._create(ti, tj)
         slots = self._slots(ti, tj)
+        if self._mark is not None:
+            n, saved = self._mark
+            for slot in np.unique(slots[slots < n]).tolist():
+                if slot not in saved:
+                    saved[slot] = self.store[slot].copy()
         old = self._state_type(**{f: self.store[slots, k, li, lj] for k, f in enumerate(self.fields)})
         new = self.law.updated_state(e, old)
         for k, f in enumerate(self.fields):

@@ -186,6 +186,53 @@ def test_without_exact_restore_a_restored_state_continues_within_the_newton_tole
     assert np.all(tight <= 0.05 * default), (tight, default)
 
 
+class FailingSolver:
+    """Exudyn's solver, except that ``SolveSteps`` reports failure after it has integrated (so the
+    post-step functions have written the groove of the failed step)."""
+
+    def __init__(self, solver):
+        self._solver = solver
+
+    def __getattr__(self, name):
+        return getattr(self._solver, name)
+
+    def SolveSteps(self, mbs, settings):
+        self._solver.SolveSteps(mbs, settings)
+        return False
+
+
+def test_a_failed_step_leaves_the_snow_as_it_was():
+    from fmu_wrappers.component import StepRejected
+    c, twin = SkiComponent(), SkiComponent()
+    for comp in (c, twin):
+        for k, v in PARAMS.items():
+            comp.set(k, v)
+        comp.initialize()
+        for k in range(4):
+            comp.set("binding_force_normal", load(k))
+            comp.step(comp.time, H)
+    before = {k: v.copy() for k, v in c.model.history_state().items()}
+    solver = c.stepper.solver
+    c.stepper.solver = FailingSolver(solver)
+    c.set("binding_force_normal", load(4))
+    with pytest.raises(StepRejected, match="could not integrate"):
+        c.step(c.time, 4 * H)                       # a longer step: it would have grooved new snow
+    c.stepper.solver = solver
+    after = c.model.history_state()
+    assert after.keys() == before.keys()
+    for key, value in before.items():
+        assert np.array_equal(after[key], value), key
+    # and the next steps are those of the twin that never tried the failed one, within ten times
+    # Newton's tolerance (1e-4, solver_settings): the failed attempt leaves its Jacobian behind (the
+    # same deviation, 1.4e-6 to 5.2e-6, as when the whole history is copied and restored instead)
+    for k in range(4, 7):
+        for comp in (c, twin):
+            comp.set("binding_force_normal", load(k))
+            comp.step(comp.time, H)
+        assert c.get("binding_displacement") == pytest.approx(twin.get("binding_displacement"), rel=1e-3)
+    assert np.array_equal(c.model.history_state()["groove_keys"], twin.model.history_state()["groove_keys"])
+
+
 def test_components_check_their_parameters():
     c = SledgeComponent()
     c.set("mass", 5.0)                                # lighter than its two skis

@@ -69,6 +69,28 @@ def test_linearized_leave_one_out_is_exact_for_the_linear_toy():
                                                                                                rel=1e-8)
 
 
+def test_leave_one_out_of_one_series_counts_a_confounded_pair_once():
+    # one series (PRESS, r_i / (1 - h_ii)): a line fit whose slope column appears twice (two effects
+    # that the data cannot tell apart) predicts left-out points exactly as the plain line does; the
+    # reference is the brute-force refit without each point
+    rng = np.random.default_rng(4)
+    x = np.linspace(0.0, 1.0, 12)
+    y = 0.3 + 1.7 * x + rng.normal(0.0, 0.05, x.size)
+    A = np.column_stack([np.ones(x.size), x])
+    coef = np.linalg.lstsq(A, y, rcond=None)[0]
+    r = y - A @ coef
+    press = 0.0
+    for i in range(x.size):
+        keep = np.arange(x.size) != i
+        c = np.linalg.lstsq(A[keep], y[keep], rcond=None)[0]
+        press += float((y[i] - A[i] @ c) ** 2)
+    exact = np.sqrt(press / x.size)
+    g, mask = np.zeros(x.size, dtype=int), np.ones(x.size, bool)
+    assert loo_rms(A, r, g, mask, [False] * 2, [None] * 2) == pytest.approx(exact, rel=1e-10)
+    twice = np.column_stack([A, x])
+    assert loo_rms(twice, r, g, mask, [False] * 3, [None] * 3) == pytest.approx(exact, rel=1e-10)
+
+
 def test_noise_aware_intervals_cover_under_correlated_noise():
     """AR(1) noise (rho 0.7): the sandwich 95 % interval of c1 covers the truth about 95 % of the time,
     the white-noise interval of the plain fit far less often."""

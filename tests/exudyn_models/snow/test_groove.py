@@ -56,6 +56,39 @@ def test_save_and_restore_give_the_same_memory():
         SnowGroove(ElasticSnow(6.25e6))
 
 
+def test_a_rollback_returns_to_the_checkpoint_bit_for_bit():
+    law = HypoplasticSnow(6.25e6)
+    g = SnowGroove(law, cell=0.02, tile=4)
+    with pytest.raises(RuntimeError, match="no checkpoint"):
+        g.rollback()
+    g.update(np.arange(-9, 9), np.arange(-9, 9) * 2, np.linspace(0.001, 0.01, 18))
+    g.checkpoint()
+    before = {k: v.copy() for k, v in g.get_arrays().items()}
+    reference = SnowGroove(law, cell=0.02, tile=4)
+    reference.set_arrays(before)
+    # writes into tiles that exist (deeper: they change) and into new tiles on both sides
+    for i, j, e in (([0, 1, 5], [0, 2, 10], [0.02, 0.03, 0.04]), ([60], [-30], [0.005]), ([-70], [3], [0.006])):
+        g.update(i, j, e)
+    assert not np.array_equal(g.get_arrays()["groove_data"][:before["groove_data"].shape[0]],
+                              before["groove_data"])
+    g.rollback()
+    for key, value in before.items():
+        assert np.array_equal(g.get_arrays()[key], value), key
+    X, Y = np.linspace(-1.5, 1.3, 301), np.linspace(-0.7, 0.4, 301)
+    assert np.array_equal(g.sample(X, Y).e_max, reference.sample(X, Y).e_max)
+    # and it continues as the groove saved at the checkpoint does: new tiles in the same order
+    for h in (g, reference):
+        h.update([60, -70, 3], [-30, 3, 4], [0.005, 0.006, 0.03])
+    for key, value in reference.get_arrays().items():
+        assert np.array_equal(g.get_arrays()[key], value), key
+    # a second rollback to the same checkpoint works as well; a restore forgets the checkpoint
+    g.rollback()
+    assert np.array_equal(g.get_arrays()["groove_keys"], before["groove_keys"])
+    g.set_arrays(before)
+    with pytest.raises(RuntimeError, match="no checkpoint"):
+        g.rollback()
+
+
 def settled_groove():
     """A driven ski settled at 700 N on hypoplastic snow (which commits its groove) and a brute-force
     reference of its running surface: for points (m, 2) on the snow, the nearest of 20001 cross-sections
