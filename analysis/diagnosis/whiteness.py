@@ -61,31 +61,49 @@ def series(groups: np.ndarray, mask: np.ndarray | None = None) -> list[np.ndarra
 
 
 # -- the AR(1) likelihood ------------------------------------------------------------
-def _ar1_terms(r: np.ndarray, parts: list[np.ndarray], rho: float) -> tuple[float, int]:
+def _layout(parts: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(order, series number, position within the series) of the components of ``parts`` laid end
+    to end (a DLT recording has thousands of short series: its statistics are a few gathers)."""
+    if not parts:
+        empty = np.zeros(0, dtype=np.int64)
+        return empty, empty, empty
+    order = np.concatenate(parts).astype(np.int64, copy=False)
+    sizes = np.fromiter((ix.size for ix in parts), dtype=np.int64, count=len(parts))
+    sid = np.repeat(np.arange(len(parts)), sizes)
+    pos = np.arange(order.size) - np.repeat(np.cumsum(sizes) - sizes, sizes)
+    return order, sid, pos
+
+
+def _lagged(parts: list[np.ndarray]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(heads, cur, prev): the index of each series' first component, and of the pairs
+    (r_t, r_(t-1)) within the series."""
+    order, _, pos = _layout(parts)
+    within = np.flatnonzero(pos > 0)
+    return order[pos == 0], order[within], order[within - 1]
+
+
+def _ar1_terms(r: np.ndarray, lagged, rho: float) -> tuple[float, int]:
     """Q = sum over series of r_1^2 + sum (r_t - rho r_(t-1))^2 / (1 - rho^2); and n - G."""
-    q, inner = 0.0, 0
-    scale = 1.0 - rho * rho
-    for ix in parts:
-        x = r[ix]
-        q += float(x[0] ** 2)
-        if x.size > 1:
-            d = x[1:] - rho * x[:-1]
-            q += float(d @ d) / scale
-            inner += x.size - 1
-    return q, inner
+    heads, cur, prev = lagged
+    x0 = r[heads]
+    d = r[cur] - rho * r[prev]
+    return float(x0 @ x0) + float(d @ d) / (1.0 - rho * rho), int(cur.size)
+
+
+def _loglik(r: np.ndarray, lagged, n: int, rho: float, sigma: float | None) -> float:
+    q, inner = _ar1_terms(r, lagged, rho)
+    log_det = inner * math.log(1.0 - rho * rho)
+    if sigma is None:
+        s2 = max(q / n, 1e-300)
+        return -0.5 * (n * math.log(2 * math.pi * s2) + log_det + n)
+    return -0.5 * (n * math.log(2 * math.pi * sigma ** 2) + log_det + q / sigma ** 2)
 
 
 def ar1_loglik(r, groups, rho: float, sigma: float | None = None, mask=None) -> float:
     """Gaussian AR(1) log-likelihood of residuals ``r``; sigma None: its ML estimate."""
     r = np.asarray(r, dtype=float)
     parts = series(groups, mask)
-    n = int(sum(ix.size for ix in parts))
-    q, inner = _ar1_terms(r, parts, rho)
-    log_det = inner * math.log(1.0 - rho * rho)
-    if sigma is None:
-        s2 = max(q / n, 1e-300)
-        return -0.5 * (n * math.log(2 * math.pi * s2) + log_det + n)
-    return -0.5 * (n * math.log(2 * math.pi * sigma ** 2) + log_det + q / sigma ** 2)
+    return _loglik(r, _lagged(parts), int(sum(ix.size for ix in parts)), rho, sigma)
 
 
 def lr_scale(n: int, k: float, sigma_known: bool) -> float:
@@ -125,8 +143,10 @@ def fit_noise(r, groups, *, sigma: float | None = None, correlated: bool = True,
     parts = series(groups, mask)
     n = int(sum(ix.size for ix in parts))
 
+    lagged = _lagged(parts)
+
     def nll(rho):
-        return -ar1_loglik(r, groups, rho, sigma, mask)
+        return -_loglik(r, lagged, n, rho, sigma)
 
     best_rho, best = 0.0, nll(0.0)
     if correlated and any(ix.size > 2 for ix in parts):
@@ -134,7 +154,7 @@ def fit_noise(r, groups, *, sigma: float | None = None, correlated: bool = True,
         if res.fun < best:
             best_rho, best = float(res.x), float(res.fun)
     if sigma is None:
-        q, _ = _ar1_terms(r, parts, best_rho)
+        q, _ = _ar1_terms(r, lagged, best_rho)
         s = math.sqrt(max(q / n, 1e-300))
     else:
         s = float(sigma)
@@ -144,17 +164,11 @@ def fit_noise(r, groups, *, sigma: float | None = None, correlated: bool = True,
 def innovations(r, groups, rho: float, mask=None) -> tuple[np.ndarray, np.ndarray]:
     """AR(1)-whitened residuals (unit marginal scale kept) and their series labels."""
     r = np.asarray(r, dtype=float)
-    out, labels = [], []
-    for k, ix in enumerate(series(groups, mask)):
-        x = r[ix]
-        u = np.empty_like(x)
-        u[0] = x[0]
-        u[1:] = (x[1:] - rho * x[:-1]) / math.sqrt(1.0 - rho * rho)
-        out.append(u)
-        labels.append(np.full(x.size, k))
-    if not out:
-        return np.zeros(0), np.zeros(0, dtype=int)
-    return np.concatenate(out), np.concatenate(labels)
+    order, sid, pos = _layout(series(groups, mask))
+    u = r[order]
+    within = np.flatnonzero(pos > 0)
+    u[within] = (r[order[within]] - rho * r[order[within - 1]]) / math.sqrt(1.0 - rho * rho)
+    return u, sid
 
 
 def ar1_block(m: int, rho: float) -> np.ndarray:
@@ -323,18 +337,14 @@ def ljung_box(x, labels, lags: int, first: int = 1) -> tuple[float, float, int]:
     """
     x = np.asarray(x, dtype=float)
     labels = np.asarray(labels)
-    parts = series(labels)
+    order, _, pos = _layout(series(labels))
     var = float(x @ x) / max(x.size, 1)
     if var <= 0 or lags < first:
         return 0.0, 1.0, 0
     q, used = 0.0, 0
     for h in range(first, lags + 1):
-        num, pairs = 0.0, 0
-        for ix in parts:
-            v = x[ix]
-            if v.size > h:
-                num += float(v[:-h] @ v[h:])
-                pairs += v.size - h
+        late = np.flatnonzero(pos >= h)            # pairs (t - h, t) within a series
+        num, pairs = float(x[order[late - h]] @ x[order[late]]), int(late.size)
         if pairs < 4:
             break
         c = num / pairs / var
@@ -350,16 +360,21 @@ def runs_test(x, labels) -> tuple[float, float]:
     """(z, p) of the Wald-Wolfowitz runs test on signs, pooled over series; p is the
     lower tail (too few sign changes: residuals that stay on one side)."""
     x = np.asarray(x, dtype=float)
-    runs, mean, var = 0.0, 0.0, 0.0
-    for ix in series(np.asarray(labels)):
-        s = x[ix] > 0
-        m = s.size
-        npos, nneg = int(s.sum()), int(m - s.sum())
-        if m < 2 or npos == 0 or nneg == 0:
-            continue
-        runs += 1 + int(np.sum(s[1:] != s[:-1]))
-        mean += 1 + 2.0 * npos * nneg / m
-        var += 2.0 * npos * nneg * (2.0 * npos * nneg - m) / (m * m * (m - 1))
+    order, sid, pos = _layout(series(np.asarray(labels)))
+    if not order.size:
+        return 0.0, 1.0
+    s = x[order] > 0
+    k = int(sid[-1]) + 1
+    m = np.bincount(sid, minlength=k).astype(float)
+    npos = np.bincount(sid, weights=s, minlength=k)
+    nneg = m - npos
+    within = np.flatnonzero(pos > 0)
+    changes = np.bincount(sid[within], weights=s[within] != s[within - 1], minlength=k)
+    ok = (m >= 2) & (npos > 0) & (nneg > 0)
+    m, npos, nneg, changes = m[ok], npos[ok], nneg[ok], changes[ok]
+    runs = float(np.sum(1.0 + changes))
+    mean = float(np.sum(1.0 + 2.0 * npos * nneg / m))
+    var = float(np.sum(2.0 * npos * nneg * (2.0 * npos * nneg - m) / (m * m * (m - 1))))
     if var <= 0:
         return 0.0, 1.0
     z = (runs - mean) / math.sqrt(var)

@@ -203,3 +203,49 @@ def test_series_keep_the_order_of_first_appearance_and_within_each_series():
         want = [idx[g[idx] == v] for v in dict.fromkeys(g[idx].tolist())]
         got = series(g, m)
         assert len(got) == len(want) and all(np.array_equal(a, b) for a, b in zip(got, want))
+
+
+def test_the_pooled_statistics_equal_the_series_by_series_sums():
+    # thousands of short series laid out interleaved (a DLT recording's tracks): the gathered
+    # statistics against the plain loops over the series written here
+    rng = np.random.default_rng(11)
+    sizes = rng.integers(1, 9, 700)
+    labels = rng.permutation(np.repeat(np.arange(sizes.size), sizes))
+    x = rng.standard_normal(labels.size) + 0.3 * np.sin(np.arange(labels.size) / 5.0)
+    parts = [np.flatnonzero(labels == g) for g in dict.fromkeys(labels.tolist())]
+    rho = 0.4
+    # innovations: the same values in the same order, series by series
+    u, lab = innovations(x, labels, rho)
+    ref = np.concatenate([np.r_[x[ix][0], (x[ix][1:] - rho * x[ix][:-1]) / math.sqrt(1 - rho * rho)]
+                          for ix in parts])
+    assert np.array_equal(u, ref)
+    assert np.array_equal(lab, np.repeat(np.arange(len(parts)), [ix.size for ix in parts]))
+    # the AR(1) likelihood's quadratic form, through the log-likelihood with sigma known
+    q = sum(x[ix][0] ** 2 + np.sum((x[ix][1:] - rho * x[ix][:-1]) ** 2) / (1 - rho * rho) for ix in parts)
+    inner = sum(ix.size - 1 for ix in parts)
+    n = labels.size
+    expected = -0.5 * (n * math.log(2 * math.pi) + inner * math.log(1 - rho * rho) + q)
+    assert ar1_loglik(x, labels, rho, 1.0) == pytest.approx(expected, rel=1e-12)
+    # Ljung-Box: lag-h products summed series by series
+    var = float(x @ x) / x.size
+    qplus, used = 0.0, 0
+    for h in range(1, 5):
+        num = sum(float(x[ix][:-h] @ x[ix][h:]) for ix in parts if ix.size > h)
+        pairs = sum(ix.size - h for ix in parts if ix.size > h)
+        c = num / pairs / var
+        qplus += pairs * c * c if c > 0 else 0.0
+        used += 1
+    got = ljung_box(x, labels, 4)
+    assert got[0] == pytest.approx(qplus, rel=1e-12) and got[2] == used
+    # runs: sign changes counted series by series
+    runs = mean = var_r = 0.0
+    for ix in parts:
+        s = x[ix] > 0
+        m, npos = s.size, int(s.sum())
+        if m < 2 or npos in (0, m):
+            continue
+        nneg = m - npos
+        runs += 1 + int(np.sum(s[1:] != s[:-1]))
+        mean += 1 + 2.0 * npos * nneg / m
+        var_r += 2.0 * npos * nneg * (2.0 * npos * nneg - m) / (m * m * (m - 1))
+    assert runs_test(x, labels)[0] == pytest.approx((runs - mean) / math.sqrt(var_r), rel=1e-12)
