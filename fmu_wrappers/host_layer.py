@@ -106,12 +106,22 @@ def read_runtime_text(text: str) -> dict[str, object]:
     return record
 
 
+#: the layers compiled in this process, by what went into them (the layer does not depend on the
+#: model: building every FMU of the catalog compiles it once per FMI version)
+_COMPILED: dict[tuple, bytes] = {}
+
+
 def compile_layer(fmi_version: int, target: Path) -> Path:
-    """Compile the C layer for FMI ``fmi_version`` into the shared library ``target``."""
+    """Compile the C layer for FMI ``fmi_version`` into the shared library ``target`` (once per
+    process for the same compiler, sources and headers; later calls copy that library)."""
     compiler = find_compiler()
-    sources = [SOURCES / "python_runtime.c", SOURCES / f"fmi{fmi_version}_layer.c"]
+    sources = [SOURCES / "python_runtime.c", SOURCES / f"fmi{fmi_version}_layer.c", SOURCES / "python_runtime.h"]
+    key = (fmi_version, compiler, str(fmi_headers()), tuple(src.read_bytes() for src in sources))
+    if key in _COMPILED:
+        Path(target).write_bytes(_COMPILED[key])
+        return target
     command = [compiler, "-std=c99", "-O2", "-shared", "-fPIC", "-fvisibility=hidden", f"-I{fmi_headers()}",
-               f"-I{SOURCES}", "-o", str(target), *map(str, sources), "-ldl", "-lpthread", "-lm",
+               f"-I{SOURCES}", "-o", str(target), *map(str, sources[:2]), "-ldl", "-lpthread", "-lm",
                "-Wl,-z,nodelete"]
     done = subprocess.run(command, capture_output=True, text=True)
     if done.returncode != 0:
@@ -119,6 +129,7 @@ def compile_layer(fmi_version: int, target: Path) -> Path:
         first = errors[0].strip() if errors and errors[0].strip() else f"exit code {done.returncode}, no message"
         raise ValueError(f"compiling the FMU's C layer with {compiler} failed ({first}); set CC to a working C "
                          "compiler, or pass --no-c-layer to build FMUs for Python-based hosts only")
+    _COMPILED[key] = Path(target).read_bytes()
     return target
 
 

@@ -194,3 +194,27 @@ def test_a_python_of_another_version_is_refused_with_a_message(host, fmus, tmp_p
     message = next(line for line in done.stdout.splitlines() if line.startswith("log "))
     assert f"is Python {built}." in message and "this FMU needs Python 3.99" in message
     assert "SKISNOW_PYTHON_LIB" in message
+
+
+def test_the_layer_is_compiled_once_per_process_and_again_when_its_source_changes(tmp_path, monkeypatch):
+    # the layer does not depend on the model: every FMU of a build gets the same library; a changed
+    # source (here a copy of the sources with one more line) is compiled anew
+    import fmu_wrappers.host_layer as host_layer
+    if compiler() is None:
+        pytest.skip("no C compiler ($CC, cc, gcc or clang) on this machine")
+    sources = tmp_path / "c_layer"
+    shutil.copytree(host_layer.SOURCES, sources)
+    monkeypatch.setattr(host_layer, "SOURCES", sources)
+    monkeypatch.setattr(host_layer, "_COMPILED", {})
+    calls = []
+    run = subprocess.run
+    monkeypatch.setattr(host_layer.subprocess, "run", lambda *a, **k: calls.append(a) or run(*a, **k))
+    first = host_layer.compile_layer(2, tmp_path / "a.so").read_bytes()
+    second = host_layer.compile_layer(2, tmp_path / "b.so").read_bytes()
+    assert len(calls) == 1 and first == second
+    host_layer.compile_layer(3, tmp_path / "c.so")
+    assert len(calls) == 2
+    with open(sources / "fmi2_layer.c", "a") as f:
+        f.write("\nint skisnow_test_marker = 1;\n")
+    changed = host_layer.compile_layer(2, tmp_path / "d.so").read_bytes()
+    assert len(calls) == 3 and changed != first
