@@ -45,9 +45,11 @@ def hidden_value(point: Mapping, calibrate: Callable[[str, float], float]) -> fl
     return float(calibrate(effect, float(point.get("strength", 0.0))))
 
 
-def diagnose_written(write: Callable[[Path], Any], experiment: Callable[[Path], Any] | None = None):
+def diagnose_written(write: Callable[[Path], Any], experiment: Callable[[Path], Any] | None = None, *,
+                     time_base_fit: bool = True):
     """Write a case into a temporary folder and diagnose it from there (``experiment(folder)``, default
-    the registry's); returns (diagnosis, seconds of one base fit of the same case)."""
+    the registry's); returns (diagnosis, seconds of one base fit of the same case, or None without
+    ``time_base_fit``: the fit is then not repeated)."""
     from .engine import diagnose, load_experiment
 
     with tempfile.TemporaryDirectory(prefix="skisnow_bench_") as tmp:
@@ -55,6 +57,8 @@ def diagnose_written(write: Callable[[Path], Any], experiment: Callable[[Path], 
         write(folder)
         exp = experiment(folder) if experiment is not None else load_experiment(folder)
         d = diagnose(exp)
+        if not time_base_fit:
+            return d, None
         t0 = time.perf_counter()
         exp.fit([])
         return d, time.perf_counter() - t0

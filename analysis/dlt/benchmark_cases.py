@@ -47,7 +47,7 @@ def run_dlt_case(point: dict) -> dict:
     setup = time.perf_counter() - t0
     d, t_base = diagnose_written(lambda folder: write_dlt_hidden_case(
         folder, effect, value, design=design, noise=point.get("noise", "white"), seed=seed,
-        known_sigma=bool(point.get("known_sigma", True))))
+        known_sigma=bool(point.get("known_sigma", True))), time_base_fit=point.get("time_base_fit", True))
     parameter = {"lens_distortion": "k1[cam1]", "control_point_error": "offset_X[G23]",
                  "camera_sync": "dt[cam2]"}.get(effect)
     truth = value * 0.8 if effect == "control_point_error" else value
@@ -320,7 +320,8 @@ def independent_detection_thresholds(design: str = "standard", seed: int = 7000)
     from ..diagnosis.ranking import tested_parameters
     from .independent import Truth, write_independent_case
 
-    d, _ = diagnose_written(lambda folder: write_independent_case(folder, _scene({}, design), Truth(), seed=seed))
+    d, _ = diagnose_written(lambda folder: write_independent_case(folder, _scene({}, design), Truth(), seed=seed),
+                            time_base_fit=False)
     out = {}
     for row in d.ranking.rows:
         if row.effect.constrains:
@@ -362,7 +363,7 @@ def run_independent_detection_case(point: dict) -> dict:
     truth = independent_truth(effect, value, pid)
     scene = _scene({}, design)
     rms, n, _ = independent_misfits(truth, seed, sigma=scene.sigma, scene=scene)
-    d, _ = diagnose_written(lambda folder: write_independent_case(folder, scene, truth, seed=seed))
+    d, _ = diagnose_written(lambda folder: write_independent_case(folder, scene, truth, seed=seed), time_base_fit=False)
     return detection_record(d, effect=effect, parameter=INDEPENDENT_PARAMETER[effect].format(point=pid),
                             value=value, limit=abs(limit), factor=factor,
                             extra={"kind": "dlt", "design": design, "seed": seed, "c": c, "lambda_at_limit": lam,

@@ -49,7 +49,7 @@ def run_friction_case(point: dict) -> dict:
     setup = time.perf_counter() - t0
     d, t_base = diagnose_written(lambda folder: write_friction_case(
         folder, effect, value, design=design, noise=point.get("noise", "white"), seed=seed,
-        known_sigma=bool(point.get("known_sigma", True))))
+        known_sigma=bool(point.get("known_sigma", True))), time_base_fit=point.get("time_base_fit", True))
     return score_case(d, truth_effect=effect, in_library=effect in LIBRARY or effect is None,
                       parameter=PARAMETER_OF.get(effect), value=value, sigma=design.sigma,
                       strength=rms / design.sigma if effect else 0.0, n=n, distinguishable=sep,
@@ -147,7 +147,7 @@ def plain_detection_limits(run: str, seed: int = 7000) -> dict[str, dict]:
     reports, and the values of parameters undefined at the null it was computed at (v_crit [m/s])."""
     from .independent import RUNS, write_plain_case
 
-    d, _ = diagnose_written(lambda folder: write_plain_case(folder, RUNS[run], seed=seed))
+    d, _ = diagnose_written(lambda folder: write_plain_case(folder, RUNS[run], seed=seed), time_base_fit=False)
     return reported_limits(d)
 
 
@@ -168,7 +168,8 @@ def run_plain_detection_case(point: dict) -> dict:
     null = NULL_OF[effect]
     value = null + factor * limit
     truth = effect_truth(RUNS[run], effect, value, v_crit=(point.get("at") or {}).get("v_crit"))
-    d, _ = diagnose_written(lambda folder: write_plain_case(folder, RUNS[run], truth, seed=int(point["seed"])))
+    d, _ = diagnose_written(lambda folder: write_plain_case(folder, RUNS[run], truth, seed=int(point["seed"])),
+                            time_base_fit=False)
     return detection_record(d, effect=effect, parameter=PARAMETER_OF[effect], value=value, limit=limit,
                             factor=factor, null=null,
                             extra={"kind": kind, "design": "plain" if run == kind else run, "seed": point["seed"],

@@ -52,7 +52,7 @@ def run_turn_case(point: dict) -> dict:
     setup = time.perf_counter() - t0
     d, t_base = diagnose_written(lambda folder: write_turn_case(
         folder, effect, value, design=design, sigma=SIGMA, noise=point.get("noise", "white"),
-        known_sigma=bool(point.get("known_sigma", True)), seed=seed))
+        known_sigma=bool(point.get("known_sigma", True)), seed=seed), time_base_fit=point.get("time_base_fit", True))
     return score_case(d, truth_effect=effect, in_library=effect in LIBRARY or effect is None,
                       parameter=PARAMETER_OF.get(effect), value=value, sigma=SIGMA, strength=rms / SIGMA,
                       n=n, distinguishable=sep,
@@ -182,7 +182,7 @@ NULL_VALUE = {"penetration": 0.0, "effective_radius": 1.0, "sideslip": 0.0}
 def turn_detection_limit(effect: str, design: str = "sweep", seed: int = 7000) -> float:
     """The detection limit of ``effect`` that the diagnosis of a no-effect case of ``design`` reports."""
     d, _ = diagnose_written(lambda folder: write_turn_case(folder, None, design=DESIGNS[design], sigma=SIGMA,
-                                                           seed=seed))
+                                                           seed=seed), time_base_fit=False)
     (lim,) = [x for x in d.detection_limits if x.effect == effect]
     return lim.parameters[0].limit
 
@@ -195,7 +195,7 @@ def run_turn_detection_case(point: dict) -> dict:
     value = NULL_VALUE[effect] + factor * limit
     design = DESIGNS[point.get("design", "sweep")]
     d, _ = diagnose_written(lambda folder: write_turn_case(folder, effect, value, design=design, sigma=SIGMA,
-                                                           seed=int(point["seed"])))
+                                                           seed=int(point["seed"])), time_base_fit=False)
     return detection_record(d, effect=effect, parameter=PARAMETER_OF[effect], value=value, limit=limit,
                             factor=factor, null=NULL_VALUE[effect],
                             extra={"kind": "turn_track", "design": design.name, "seed": point["seed"]})
@@ -216,7 +216,7 @@ def run_turn_two_case(point: dict) -> dict:
     sigma = true_sigma(kind, SIGMA)
     alone = {e: base_misfit(e, v, design, seed)[0] for e, v in truth.items()}
     d, _ = diagnose_written(lambda folder: write_noisy_case(folder, None, 0.0, design=design, kind=kind, seed=seed,
-                                                            combined=truth))
+                                                            combined=truth), time_base_fit=False)
     return two_effect_record(d, truth={PARAMETER_OF[e]: v for e, v in truth.items()}, effects=list(truth),
                              stronger=max(alone, key=alone.get),
                              extra={"kind": "turn_track", "generator": "independent", "noise_kind": kind,

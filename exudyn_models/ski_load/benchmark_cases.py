@@ -54,7 +54,8 @@ def run_ski_load_case(point: dict) -> dict:
         return made["exp"]
 
     d, t_base = diagnose_written(lambda folder: write_ski_load_case(
-        folder, effect, value, design=design, sigma=sigma, noise=point.get("noise", "white"), seed=seed), experiment)
+        folder, effect, value, design=design, sigma=sigma, noise=point.get("noise", "white"), seed=seed), experiment,
+        time_base_fit=point.get("time_base_fit", True))
     return score_case(d, truth_effect=effect, in_library=effect in LIBRARY or effect is None,
                       parameter=PARAMETER_OF.get(effect), value=value, sigma=sigma, strength=real_strength,
                       n=n, distinguishable=sep,
@@ -246,7 +247,7 @@ def _detection_diagnosis(effect: str | None, value: float, design: str, seed: in
 
     d, _ = diagnose_written(lambda folder: independent.write_case(
         folder, effects={effect: value} if effect else {}, design=independent.DESIGNS[design],
-        sigma=INDEPENDENT_SIGMA, seed=seed), experiment)
+        sigma=INDEPENDENT_SIGMA, seed=seed), experiment, time_base_fit=False)
     return d
 
 

@@ -19,12 +19,19 @@ from analysis.track.benchmark_cases import run_turn_case, turn_points
 from exudyn_models.ski_load.benchmark_cases import run_ski_load_case, ski_load_points
 
 
+def untimed(points):
+    """The points without the benchmark's timing of one more base fit per case (not checked here)."""
+    return [{**p, "time_base_fit": False} for p in points]
+
+
 @pytest.fixture(scope="module")
 def records():
-    turn, fails_t, _ = run_benchmark(run_turn_case, turn_points(full=False), workers=0, progress=False)
-    ski, fails_s, _ = run_benchmark(run_ski_load_case, ski_load_points(full=False), workers=0, progress=False)
-    fric, fails_f, _ = run_benchmark(run_friction_case, friction_points(full=False), workers=0, progress=False)
-    dlt, fails_d, _ = run_benchmark(run_dlt_case, dlt_points(full=False), workers=0, progress=False)
+    turn, fails_t, _ = run_benchmark(run_turn_case, untimed(turn_points(full=False)), workers=0, progress=False)
+    ski, fails_s, _ = run_benchmark(run_ski_load_case, untimed(ski_load_points(full=False)), workers=0,
+                                    progress=False)
+    fric, fails_f, _ = run_benchmark(run_friction_case, untimed(friction_points(full=False)), workers=0,
+                                     progress=False)
+    dlt, fails_d, _ = run_benchmark(run_dlt_case, untimed(dlt_points(full=False)), workers=0, progress=False)
     assert fails_t == [] and fails_s == [] and fails_f == [] and fails_d == []
     return turn + ski + fric + dlt
 
