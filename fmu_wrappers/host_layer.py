@@ -115,13 +115,14 @@ def compile_layer(fmi_version: int, target: Path) -> Path:
     """Compile the C layer for FMI ``fmi_version`` into the shared library ``target`` (once per
     process for the same compiler, sources and headers; later calls copy that library)."""
     compiler = find_compiler()
-    sources = [SOURCES / "python_runtime.c", SOURCES / f"fmi{fmi_version}_layer.c", SOURCES / "python_runtime.h"]
-    key = (fmi_version, compiler, str(fmi_headers()), tuple(src.read_bytes() for src in sources))
+    sources = [SOURCES / "python_runtime.c", SOURCES / f"fmi{fmi_version}_layer.c"]
+    inputs = [*sources, SOURCES / "python_runtime.h"]
+    key = (fmi_version, compiler, str(fmi_headers()), tuple(path.read_bytes() for path in inputs))
     if key in _COMPILED:
         Path(target).write_bytes(_COMPILED[key])
         return target
     command = [compiler, "-std=c99", "-O2", "-shared", "-fPIC", "-fvisibility=hidden", f"-I{fmi_headers()}",
-               f"-I{SOURCES}", "-o", str(target), *map(str, sources[:2]), "-ldl", "-lpthread", "-lm",
+               f"-I{SOURCES}", "-o", str(target), *map(str, sources), "-ldl", "-lpthread", "-lm",
                "-Wl,-z,nodelete"]
     done = subprocess.run(command, capture_output=True, text=True)
     if done.returncode != 0:

@@ -90,8 +90,9 @@ def _ar1_terms(r: np.ndarray, lagged, rho: float) -> tuple[float, int]:
     return float(x0 @ x0) + float(d @ d) / (1.0 - rho * rho), int(cur.size)
 
 
-def _loglik(r: np.ndarray, lagged, n: int, rho: float, sigma: float | None) -> float:
+def _loglik(r: np.ndarray, lagged, rho: float, sigma: float | None) -> float:
     q, inner = _ar1_terms(r, lagged, rho)
+    n = lagged[0].size + inner                   # each series' first component and the pairs after it
     log_det = inner * math.log(1.0 - rho * rho)
     if sigma is None:
         s2 = max(q / n, 1e-300)
@@ -102,8 +103,7 @@ def _loglik(r: np.ndarray, lagged, n: int, rho: float, sigma: float | None) -> f
 def ar1_loglik(r, groups, rho: float, sigma: float | None = None, mask=None) -> float:
     """Gaussian AR(1) log-likelihood of residuals ``r``; sigma None: its ML estimate."""
     r = np.asarray(r, dtype=float)
-    parts = series(groups, mask)
-    return _loglik(r, _lagged(parts), int(sum(ix.size for ix in parts)), rho, sigma)
+    return _loglik(r, _lagged(series(groups, mask)), rho, sigma)
 
 
 def lr_scale(n: int, k: float, sigma_known: bool) -> float:
@@ -142,11 +142,10 @@ def fit_noise(r, groups, *, sigma: float | None = None, correlated: bool = True,
     r = np.asarray(r, dtype=float)
     parts = series(groups, mask)
     n = int(sum(ix.size for ix in parts))
-
     lagged = _lagged(parts)
 
     def nll(rho):
-        return -_loglik(r, lagged, n, rho, sigma)
+        return -_loglik(r, lagged, rho, sigma)
 
     best_rho, best = 0.0, nll(0.0)
     if correlated and any(ix.size > 2 for ix in parts):

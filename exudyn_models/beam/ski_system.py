@@ -216,11 +216,13 @@ class SkiSystem:
         Returns (converged, displacement coordinates, message).
         """
         if initial is not None:
-            self.settings.staticSolver.newton.useModifiedNewton = True
+            newton = self.settings.staticSolver.newton
+            own = newton.useModifiedNewton
+            newton.useModifiedNewton = True
             try:
                 ok, q, message = self._solve_from(np.asarray(initial, dtype=float))
             finally:
-                self.settings.staticSolver.newton.useModifiedNewton = False
+                newton.useModifiedNewton = own
             if ok:
                 return ok, q, message
         return self._solve_from(self.rigid_guess() if initial is None else np.asarray(initial, dtype=float))

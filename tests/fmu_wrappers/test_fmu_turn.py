@@ -72,6 +72,5 @@ def test_the_turn_with_the_flexible_ski_fmu_converges_at_first_order(fmus):
     assert 5.0 < res["ski.turn_radius"][-1] < 20.0
     errors = np.array([np.max(np.abs(force(h)[0] - reference)) for h in (1e-3, 5e-4)])
     order = math.log2(errors[0] / errors[1])
-    print("ERRORS", errors, order)
     assert order > 0.7, (errors, order)
     assert errors[-1] < 0.02 * np.max(np.abs(reference))
