@@ -24,9 +24,9 @@
    blocks of 10 steps, timed by the process's CPU time; the ratios are medians
    of the blocks' ratios.
 3. The coupled turn of ``skisnow cosim`` (skier FMU + the flexible ski FMU,
-   its defaults: 16 elements, elastic snow), 0.1 s: CPU time at a 1 ms
-   communication step (Gauss-Seidel, constant extrapolation), and whether it
-   runs at 5 ms (plain and with 2 extra sweeps).
+   its defaults: 16 elements, elastic snow), 0.3 s, Gauss-Seidel with constant
+   extrapolation: the binding loads to the ski at 1 and 5 ms, the leg in the
+   ski's step at 5 and 10 ms; CPU time with the start and of the stepping alone.
 
 Run: ``python benchmarks/bench_dynamics.py`` (several minutes on one core; ``--fmu-only``: parts 2 and 3).
 """
@@ -252,42 +252,54 @@ def bench_fmu(steps=300, dt=1e-3, rounds=30):
           f"target <= 5 %: {'met' if overhead <= 5.0 else 'not met'}")
 
 
-def bench_cosim(stop=0.1):
+def bench_cosim(stop=0.3):
     """The coupled turn (``fmu_wrappers.turn.run_turn``, the defaults of ``skisnow cosim``) with the
-    flexible ski FMU: CPU time of this process (the FMUs run in it) per simulated second; at 1 ms
-    also the rate of the stepping alone (a run of 2 ``stop`` less one of ``stop``: without the
-    start, where both FMUs and the in-process start of the ski settle the ski)."""
+    flexible ski FMU, constant extrapolation: the binding loads to the ski (leg "skier") at 1 and
+    5 ms, the leg in the ski's step (leg "ski", the default) at 5 and 10 ms with the ski's internal
+    step at its default (2 ms) and equal to H.  CPU time of this process (the FMUs run in it) per
+    simulated second: of the whole run, and of the stepping alone (between the master's first and
+    last progress reports, at 10 % and 100 % of the run: without the start, where both FMUs start
+    and the ski is settled twice)."""
+    import re
+
     from fmu_wrappers.build import build_fmu
     from fmu_wrappers.master import MasterError
     from fmu_wrappers.turn import run_turn
 
-    print(f"\nCoupled turn, skier FMU + flexible ski FMU (defaults), {stop:g} s, constant extrapolation")
+    print(f"\nCoupled turn, skier FMU + flexible ski FMU (16 elements, elastic snow), {stop:g} s, "
+          "constant extrapolation")
+    cases = (("skier", 1e-3, None), ("skier", 5e-3, None), ("ski", 5e-3, None), ("ski", 5e-3, 5e-3),
+             ("ski", 1e-2, 1e-2))
+    stepping = {}
     with tempfile.TemporaryDirectory() as tmp:
         skier, ski = build_fmu("skier", tmp), build_fmu("ski", tmp)
-        rows = {}
-        for step, sweeps in ((1e-3, 0), (5e-3, 0), (5e-3, 2)):
-            progress(f"coupled turn, H = {step * 1e3:g} ms, {sweeps} extra sweeps")
+        for leg, step, internal in cases:
+            label = (f"leg in the {leg}, H = {step * 1e3:g} ms, ski's internal step "
+                     f"{'2 (default)' if internal is None else f'{internal * 1e3:g}'} ms")
+            progress(f"coupled turn, {label}")
+            stamps = []
+
+            def stamp(message):
+                found = re.search(r"t = (\S+) /", message)
+                if found:
+                    stamps.append((float(found[1]), time.process_time()))
             t0 = time.process_time()
             try:
-                run = run_turn(str(skier), str(ski), stop_time=stop, step=step, extrapolation="constant",
-                               iterations=sweeps)
-                cpu = time.process_time() - t0
-                rows[(step, sweeps)] = stop / cpu
-                line = f"H = {step * 1e3:g} ms, {sweeps} extra sweeps: {stop / cpu:.3f}x real time"
-                if step == 1e-3:
-                    t1 = time.process_time()
-                    run_turn(str(skier), str(ski), stop_time=2 * stop, step=step, extrapolation="constant",
-                             iterations=sweeps)
-                    stepping = stop / (time.process_time() - t1 - cpu)
-                    rows[(step, sweeps)] = stepping
-                    line += f" with the start, {stepping:.3f}x the stepping alone"
-                print(f"{line} ({len(run.result.rejected)} rejected steps)")
+                result = run_turn(str(skier), str(ski), stop_time=stop, step=step, extrapolation="constant",
+                                  leg=leg, ski_parameters={} if internal is None else {"max_internal_step": internal},
+                                  progress=stamp).result
             except MasterError as exc:
-                print(f"H = {step * 1e3:g} ms, {sweeps} extra sweeps: fails ({str(exc)[:110]}...)")
-    fast = [rt for (step, _), rt in rows.items() if step >= 5e-3]
-    print(f"target coupled turn >= 1x real time at H >= 5 ms: "
-          f"{'met' if fast and max(fast) >= 1.0 else 'not met'}"
-          + (f" (1 ms, stepping alone: {rows[(1e-3, 0)]:.3f}x)" if (1e-3, 0) in rows else ""))
+                print(f"{label}: fails ({str(exc)[:110]}...)")
+                continue
+            cpu = time.process_time() - t0
+            (t_a, cpu_a), (t_b, cpu_b) = stamps[0], stamps[-1]
+            stepping[(leg, step, internal)] = rate = (t_b - t_a) / (cpu_b - cpu_a)
+            print(f"{label}: {stop / cpu:.3f}x real time with the start, {rate:.3f}x the stepping alone "
+                  f"({len(result.rejected)} rejected steps)")
+    fast = [rt for (_, step, _), rt in stepping.items() if step >= 5e-3]
+    best = max(fast, default=0.0)
+    print(f"target coupled turn >= 1x real time at H >= 5 ms (stepping alone): {'met' if best >= 1.0 else 'not met'}"
+          f" (best {best:.3f}x)")
 
 
 if __name__ == "__main__":

@@ -11,7 +11,12 @@ guided along the track; it is driven by
   (across the base, toward the loaded edge) and, with ``edge_control = "torque"``,
   ``edging_torque``; the ski answers with the binding's motion along its normal
   (``binding_displacement``, ``binding_velocity``: the ski contract of ``turn.py``);
-* ``drive = "motion"``: ``binding_sink`` (below the snow surface) and its rate.
+* ``drive = "motion"``: ``binding_sink`` (below the snow surface) and its rate;
+* ``drive = "leg"``: the skier's body motion ``com_displacement``, ``com_velocity``;
+  the skier's leg (``leg_stiffness``, ``leg_damping``, ``angulation``,
+  ``edge_lever``: the skier FMU's parameters) is evaluated inside the ski's step
+  (``exudyn_models.dynamics.LegSpring``) and its force is the output
+  ``leg_force`` (the coupling of ``turn.py`` with ``leg = "ski"``).
 
 With ``edge_control = "angle"`` the input ``edge_angle`` is prescribed at the
 binding.  Outputs: the loads the binding exerts on the ski (reactions and
@@ -36,6 +41,7 @@ from exudyn_models.snow import ElasticSnow, all_constants, law_class, law_names,
 from .component import (ComponentError, DeclaredVariables, StepRejected, check_knobs, input_, knob_parameter,
                         output, parameter)
 from .exudyn_component import ExudynComponent, ExudynSystem
+from .skier_knobs import ANGULATION, EDGE_LEVER, LEG_DAMPING, LEG_STIFFNESS
 
 STRAIGHT = 1.0e4      # m: the turn radius reported for a ski that does not carve a circle
 
@@ -53,6 +59,9 @@ INITIAL_EDGE_ANGLE = Knob("initial_edge_angle", math.radians(20.0), "rad", 0.0, 
 INITIAL_NORMAL_FORCE = Knob("initial_normal_force", 800.0, "N", 0.0, None,
                             description="normal binding force of the static start")
 SKI_KNOBS = (SPEED, SLOPE_ANGLE, INITIAL_EDGE_ANGLE, INITIAL_NORMAL_FORCE)
+# the skier's leg, evaluated in the ski's step with drive 'leg' (the skier FMU's knobs)
+LEG_KNOBS = tuple(k.renamed(k.name, description=f"{k.description} (drive 'leg')")
+                  for k in (LEG_STIFFNESS, LEG_DAMPING, ANGULATION, EDGE_LEVER))
 
 
 def knobs_table() -> str:
@@ -181,8 +190,9 @@ class SnowSystemComponent(ExudynComponent):
 
 #: the ski FMU's own variables (after the shared ones of snow_parameters())
 SKI_VARIABLES = (
-    parameter("drive", "loads", description="'loads' (binding forces in, binding motion out) or 'motion' "
-              "(binding sink in, reactions out)"),
+    parameter("drive", "loads", description="'loads' (binding forces in, binding motion out), 'motion' "
+              "(binding sink in, reactions out) or 'leg' (the skier's body motion in, the leg between body "
+              "and binding evaluated in the ski's step, leg force out)"),
     parameter("edge_control", "angle", description="'angle' (input edge_angle prescribed at the binding) or "
               "'torque' (input edging_torque, the ski rolls freely)"),
     knob_parameter(SPEED, tunable=True),
@@ -198,6 +208,12 @@ SKI_VARIABLES = (
     input_("edge_angle", math.radians(20.0), "rad", "edge angle at the binding (edge_control 'angle')"),
     input_("binding_sink", 0.0, "m", "sink of the binding below the snow surface (drive 'motion')"),
     input_("binding_sink_rate", 0.0, "m/s", "its rate (drive 'motion'; the sink ramps within a step)"),
+    *(knob_parameter(knob) for knob in LEG_KNOBS),
+    input_("com_displacement", 0.0, "m", "the skier's body displacement u along the load axis into the snow, "
+           "in the datum of binding_displacement (drive 'leg'; from the first step on: the ski starts with "
+           "the body where the leg carries initial_normal_force)"),
+    input_("com_velocity", 0.0, "m/s", "its rate u' (drive 'leg')"),
+    output("leg_force", 0.0, "N", "F = k (u - w) + c (u' - w') of the leg on the binding (drive 'leg')"),
     output("binding_displacement", 0.0, "m", "binding motion along its normal into the snow (from the "
            "undeformed ski on the snow surface)"),
     output("binding_velocity", 0.0, "m/s", "its rate"),
@@ -234,6 +250,7 @@ class SkiComponent(SnowSystemComponent):
     default_step = 1e-3
     default_stop_time = 0.5
     variables = DeclaredVariables(lambda: snow_parameters() + SKI_VARIABLES)
+    _leg_started = False        # drive 'leg': the body inputs count from the first step on
 
     # -- model ----------------------------------------------------------------------------------
     def _build_system(self) -> ExudynSystem:
@@ -246,12 +263,16 @@ class SkiComponent(SnowSystemComponent):
         if v["edge_control"] not in EDGE_CONTROLS:
             raise ComponentError(f"{self.model_name}: unknown edge_control '{v['edge_control']}'; "
                                  f"choose {', '.join(EDGE_CONTROLS)}")
-        check_knobs(SKI_KNOBS, v, self.model_name)
+        check_knobs(SKI_KNOBS + LEG_KNOBS, v, self.model_name)
+        leg, self._leg_started = None, False
+        if v["drive"] == "leg":
+            leg = dict(stiffness=v["leg_stiffness"], damping=v["leg_damping"], angulation=v["angulation"],
+                       edge_lever=v["edge_lever"])
         def make():
             model = DrivenSki(ski, snow, drive=v["drive"], edge_control=v["edge_control"], speed=v["speed"],
                               slope=v["slope_angle"], track_angle=v["initial_track_angle"],
                               edge_angle=v["initial_edge_angle"], elements=int(v["elements"]),
-                              friction=friction, guidance=guidance)
+                              friction=friction, guidance=guidance, leg=leg)
             model.settle(v["initial_normal_force"])
             return model
         return self._start(make)
@@ -264,6 +285,12 @@ class SkiComponent(SnowSystemComponent):
         try:
             if m.drive == "loads":
                 m.set_loads(v["binding_force_normal"], v["binding_force_lateral"], v["edging_torque"])
+            elif m.drive == "leg":
+                # the first call (at the start) keeps the body where the leg carries the initial normal
+                # force; the inputs move it from the first step on
+                if self._leg_started:
+                    m.set_body(v["com_displacement"], v["com_velocity"])
+                self._leg_started = True
             else:
                 m.set_sink(self.time, v["binding_sink"], v["binding_sink_rate"])
         except ValueError as exc:
@@ -277,7 +304,7 @@ class SkiComponent(SnowSystemComponent):
     #: the outputs in groups computed together; after a step a group is computed when one of its
     #: outputs is first read (or the state is saved), so a host pays only for the outputs it reads
     OUTPUT_GROUPS = {
-        "_kinematic_outputs": ("binding_displacement", "binding_velocity", "ski_edge_angle"),
+        "_kinematic_outputs": ("binding_displacement", "binding_velocity", "ski_edge_angle", "leg_force"),
         "_reaction_outputs": ("binding_reaction_longitudinal", "binding_reaction_lateral",
                               "binding_reaction_normal", "binding_torque_edging", "binding_torque_pitch",
                               "binding_torque_yaw"),
@@ -299,7 +326,8 @@ class SkiComponent(SnowSystemComponent):
     def _kinematic_outputs(self) -> None:
         kin = self.model.binding_kinematics()
         self.values.update(binding_displacement=kin["normal_displacement"], binding_velocity=kin["normal_velocity"],
-                           ski_edge_angle=kin["edge_angle"])
+                           ski_edge_angle=kin["edge_angle"],
+                           leg_force=self.model.leg_force() if self.model.drive == "leg" else 0.0)
 
     def _reaction_outputs(self) -> None:
         react = self.model.binding_reactions()

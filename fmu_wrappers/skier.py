@@ -37,6 +37,11 @@ binding; in the frame of the edged ski it splits into the normal force
 edging torque ``F cos(gamma) * edge_lever`` about the ski's long axis (the load
 line passes through the loaded edge, Mössner Sec. 5.1).
 
+With ``leg_in_ski`` the ski evaluates ``F`` inside its own step (a ski FMU with
+drive 'leg', given ``u`` and ``u'``) and ``F`` comes back as the input
+``leg_force``; the body then feels the force of the last communication point,
+an explicit coupling on the body's mass instead of the ski's (docs/fmu.md).
+
 Integrated with the classical Runge-Kutta method (RK4) at internal steps no
 longer than ``max_internal_step``; inputs are held constant over a step.
 """
@@ -68,11 +73,15 @@ class SkierComponent(Component):
         *(knob_parameter(knob, tunable=knob in TUNABLE) for knob in PARAMETERS[:-1]),
         parameter("start_in_equilibrium", True, description="start with the equilibrium lean and a "
                   "statically compressed leg (else upright with an unloaded leg)"),
+        parameter("leg_in_ski", False, description="true: the ski evaluates the leg in its own step (ski FMU "
+                  "drive 'leg', fed com_displacement and com_velocity) and the leg force comes back as the "
+                  "input leg_force; false: F from the binding motion inputs here"),
         knob_parameter(MAX_INTERNAL_STEP),
         knob_input(SPEED),
         knob_input(TURN_RADIUS),
         input_("binding_displacement", 0.0, "m", "w: binding motion along the load axis, into the snow"),
         input_("binding_velocity", 0.0, "m/s", "w'"),
+        input_("leg_force", 0.0, "N", "F from the ski (leg_in_ski)"),
         output("binding_force", 0.0, "N", "F = k (u - w) + c (u' - w'): the load on the binding"),
         output("binding_force_normal", 0.0, "N", "F cos(gamma), normal to the ski base"),
         output("binding_force_lateral", 0.0, "N", "F sin(gamma), across the ski base"),
@@ -103,13 +112,21 @@ class SkierComponent(Component):
         a_l, a_n = load_demand(v, r, beta, self.values["slope_angle"], self.values["gravity"])
         return math.hypot(a_l, a_n), math.atan2(a_l, a_n)
 
+    def leg_force(self, u: float, u_t: float) -> float:
+        """F [N]: k (u - w) + c (u' - w'), or the input ``leg_force`` with ``leg_in_ski``."""
+        p = self.values
+        if p["leg_in_ski"]:
+            return p["leg_force"]
+        _, _, w, w_t = self._inputs()
+        return p["leg_stiffness"] * (u - w) + p["leg_damping"] * (u_t - w_t)
+
     def rhs(self, y: np.ndarray) -> np.ndarray:
         """Time derivative of the state (module docstring)."""
         p = self.values
-        v, r, w, w_t = self._inputs()
+        v, r, _, _ = self._inputs()
         u, u_t, phi, beta = y[0], y[1], y[2], y[3]
         g_e, phi_eq = self.equilibrium(beta)
-        force = p["leg_stiffness"] * (u - w) + p["leg_damping"] * (u_t - w_t)
+        force = self.leg_force(u, u_t)
         return np.array([u_t,
                          g_e * math.cos(phi - phi_eq) - force / p["mass"],
                          (phi_eq - phi) / p["lean_time_constant"],
@@ -152,10 +169,9 @@ class SkierComponent(Component):
 
     def _update_outputs(self) -> None:
         p = self.values
-        _, _, w, w_t = self._inputs()
         u, u_t, phi, beta, x, y = self.y
         g_e, phi_eq = self.equilibrium(beta)
-        force = p["leg_stiffness"] * (u - w) + p["leg_damping"] * (u_t - w_t)
+        force = self.leg_force(u, u_t)
         gamma = p["angulation"]
         normal = force * math.cos(gamma)
         p.update(binding_force=force, binding_force_normal=normal, binding_force_lateral=force * math.sin(gamma),

@@ -8,6 +8,14 @@ Coupling (Gauss-Seidel, the skier steps first):
 * ski -> skier: ``binding_displacement`` and ``binding_velocity`` (along the
   load axis, into the snow), and ``turn_radius`` if the ski estimates it.
 
+With ``leg = "ski"`` (a ski FMU with the drive 'leg', as ``SkisnowSki``) the
+leg's spring and damper are evaluated inside the ski's step instead: the skier
+sends its body motion ``com_displacement``, ``com_velocity`` (and the edge
+angle), the ski sends back ``leg_force`` besides the binding motion.  The stiff,
+damped leg is then implicit on the ski's side and the explicit part of the
+coupling acts on the skier's mass: stable at communication steps where the
+binding-load coupling is not (docs/fmu.md, "The coupled turn").
+
 The flexible ski FMU ``SkisnowSki`` (``ski.py``) has the ski contract; its
 start (speed, slope, track angle, edge angle and normal force) is matched to
 the skier's initial equilibrium (``ski_contract_start``).  The stand-in
@@ -32,12 +40,36 @@ SKI_INPUTS = ("binding_force_normal", "binding_force_lateral", "edging_torque", 
 SKI_OUTPUTS = ("binding_displacement", "binding_velocity", "turn_radius")
 STAND_IN = (("skier.binding_force", "ski.force"), ("ski.position", "skier.binding_displacement"),
             ("ski.velocity", "skier.binding_velocity"))
+#: the coupling with the leg in the ski: skier -> ski and ski -> skier
+LEG_INPUTS = ("com_displacement", "com_velocity", "edge_angle")
+LEG_OUTPUTS = ("leg_force",) + SKI_OUTPUTS
+LEGS = ("auto", "skier", "ski")
+#: the leg's parameters, the skier's, that the ski needs with drive 'leg'
+LEG_PARAMETERS = ("leg_stiffness", "leg_damping", "angulation", "edge_lever")
 
 
-def turn_connections(ski_fmu: str | Path) -> tuple[list[Connection], str]:
-    """The connections for ``ski_fmu`` and which interface it offers ('ski contract' or 'stand-in')."""
+def has_leg_drive(ski_fmu: str | Path) -> bool:
+    """True when ``ski_fmu`` can evaluate the skier's leg in its own step (drive 'leg')."""
     md = read_model_description(str(ski_fmu))
     causality = {v.name: v.causality for v in md.modelVariables}
+    return (causality.get("drive") == "parameter" and causality.get("leg_force") == "output"
+            and all(causality.get(n) == "input" for n in LEG_INPUTS[:2])
+            and all(causality.get(n) == "parameter" for n in LEG_PARAMETERS))
+
+
+def turn_connections(ski_fmu: str | Path, leg: str = "skier") -> tuple[list[Connection], str]:
+    """The connections for ``ski_fmu`` and which interface it offers ('ski contract', 'leg in the ski'
+    or 'stand-in'); ``leg = "ski"`` asks for the leg in the ski (``has_leg_drive``)."""
+    md = read_model_description(str(ski_fmu))
+    causality = {v.name: v.causality for v in md.modelVariables}
+    if leg == "ski":
+        if not has_leg_drive(ski_fmu):
+            raise ValueError(f"ski FMU {ski_fmu} cannot evaluate the leg in its step: it needs the parameter "
+                             f"drive, the inputs {', '.join(LEG_INPUTS[:2])}, the output leg_force and the "
+                             f"parameters {', '.join(LEG_PARAMETERS)}")
+        conns = [Connection(f"skier.{n}", f"ski.{n}") for n in LEG_INPUTS if causality.get(n) == "input"]
+        conns += [Connection(f"ski.{n}", f"skier.{n}") for n in LEG_OUTPUTS if causality.get(n) == "output"]
+        return conns, "leg in the ski"
     outputs = [n for n in SKI_OUTPUTS if causality.get(n) == "output"]
     if {"binding_displacement", "binding_velocity"} <= set(outputs):
         conns = [Connection(f"skier.{n}", f"ski.{n}") for n in SKI_INPUTS if causality.get(n) == "input"]
@@ -114,17 +146,30 @@ def half_turn_time(speed: float, turn_radius: float) -> float:
 def run_turn(skier_fmu, ski_fmu, stop_time: float | None = None, step: float = 1e-3,
              extrapolation: str = "linear", iterations: int = 0, skier_parameters: dict | None = None,
              ski_parameters: dict | None = None, speed: float = 10.0, turn_radius: float = 15.0,
-             progress=None, acceleration: str = "none") -> TurnRun:
+             progress=None, acceleration: str = "none", leg: str = "auto") -> TurnRun:
     """Couple skier and ski through one turn (default: beta from 0 to 180 deg); ``iterations`` and
-    ``acceleration`` as in :meth:`~fmu_wrappers.master.CoSimulation.run`."""
+    ``acceleration`` as in :meth:`~fmu_wrappers.master.CoSimulation.run`.  ``leg``: where the
+    skier's leg is evaluated, "skier" (the binding loads go to the ski), "ski" (in the ski's step,
+    module docstring) or "auto" (in the ski where it can, ``has_leg_drive``)."""
     if not (speed > 0 and turn_radius > 0):
         raise ValueError(f"speed and turn radius must be > 0, got {speed!r} m/s and {turn_radius!r} m")
-    connections, interface = turn_connections(ski_fmu)
+    if leg not in LEGS:
+        raise ValueError(f"leg must be one of {', '.join(LEGS)}, got {leg!r}")
+    if leg == "auto":
+        skier_declares = {v.name for v in read_model_description(str(skier_fmu)).modelVariables}
+        leg = "ski" if "leg_in_ski" in skier_declares and has_leg_drive(ski_fmu) else "skier"
+    connections, interface = turn_connections(ski_fmu, leg)
     skier_p = dict(skier_parameters or {})
     skier_p.update(speed=speed, turn_radius=turn_radius)
     ski_p = dict(ski_parameters or {})
-    if interface == "ski contract":
-        ski_p = {**ski_contract_start(ski_fmu, skier_p), **ski_p}
+    if interface == "leg in the ski":
+        defaults = {v.name: v.start for v in SkierComponent.variables}
+        skier_p["leg_in_ski"] = True
+        ski_p = {**ski_contract_start(ski_fmu, skier_p), "drive": "leg",
+                 **{n: skier_p.get(n, defaults[n]) for n in LEG_PARAMETERS}, **ski_p}
+    if interface in ("ski contract", "leg in the ski"):
+        if interface == "ski contract":
+            ski_p = {**ski_contract_start(ski_fmu, skier_p), **ski_p}
         start = initial_binding_displacement(ski_fmu, ski_p)
         if start is not None:           # the skier's equilibrium start needs the binding's start
             skier_p.setdefault("binding_displacement", start)

@@ -15,7 +15,7 @@ import importlib
 import sys
 import types
 
-_WHERE = {"BindingLoads": "binding", "DRIVES": "driven_ski", "EDGE_CONTROLS": "driven_ski",
+_WHERE = {"BindingLoads": "binding", "LegSpring": "leg", "DRIVES": "driven_ski", "EDGE_CONTROLS": "driven_ski",
           "DrivenSki": "driven_ski", "EnergyBalance": "energy", "energy_balance": "energy",
           "FlexibleSki": "flexible_ski", "Placement": "flexible_ski", "DynamicsResult": "results",
           "TurnRadius": "results", "SettlingError": "settle", "Sledge": "sledge",

@@ -50,14 +50,22 @@ class BindingLoads:
         Ly = np.sqrt(np.einsum("ni,ni->n", ry, ry))
         return u, rz / Lz[:, None], ry / Ly[:, None], Lz, Ly
 
-    def point_loads(self, q_abs) -> np.ndarray:
-        """(n, 6) loads per unit length: force at r0, moment on ry."""
+    def point_loads(self, q_abs, normal: float | None = None, lateral: float | None = None,
+                    edging: float | None = None) -> np.ndarray:
+        """(n, 6) loads per unit length: force at r0, moment on ry; of the set loads, or of those given."""
+        normal = self.normal if normal is None else normal
+        lateral = self.lateral if lateral is None else lateral
+        edging = self.edging if edging is None else edging
         _, n, j, _, _ = self._frame(q_abs)
         per = 1.0 / self.length
         loads = np.zeros((n.shape[0], 6))
-        loads[:, 0:3] = -self.normal * per * n + self.side * self.lateral * per * j
-        loads[:, 3:6] = -self.side * self.edging * per * n
+        loads[:, 0:3] = -normal * per * n + self.side * lateral * per * j
+        loads[:, 3:6] = -self.side * edging * per * n
         return loads
+
+    def generalized(self, q_abs, normal: float, lateral: float, edging: float) -> np.ndarray:
+        """The generalized force of these loads [N, N, N m] at ``q_abs``, whatever is set."""
+        return self.maps.generalized_loads(self.point_loads(q_abs, normal, lateral, edging), self.n_coordinates)
 
     def force(self, q_abs, q_t, t) -> np.ndarray:
         if not self.active:

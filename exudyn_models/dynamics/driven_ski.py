@@ -17,7 +17,10 @@ the turn by its own centripetal force.  The ski yaws freely about the binding
   the binding sinks, pitches and (torque control) rolls freely; the lateral
   force goes into the lateral reaction;
 * ``"motion"``: the binding's sink below the snow surface (with its rate
-  within a step) is prescribed; the reactions are the outputs.
+  within a step) is prescribed; the reactions are the outputs;
+* ``"leg"``: the skier's leg, a spring-damper from the body's motion (the
+  input, ``set_body``) to the binding, evaluated inside each step with its
+  Jacobian (``LegSpring``); it loads the boot region as ``"loads"`` does.
 
 Where the binding must push the ski toward the turn's centre (more than the
 ski's own centripetal force) the snow does not hold it (Eq. 4.4: the ski would
@@ -47,10 +50,11 @@ from ..snow.base import SnowLaw
 from ..snow.groove import GROOVE_CELL
 from .binding import BindingLoads
 from .flexible_ski import FlexibleSki, Placement
+from .leg import LegSpring
 from .settle import set_initial_velocities, sink_until_carried, solve_settled
 from .snow_system import SnowContactSystem
 
-DRIVES = ("loads", "motion")
+DRIVES = ("loads", "motion", "leg")
 EDGE_CONTROLS = ("angle", "torque")
 X, Y, Z, RYX, RYY, RYZ = 0, 1, 2, 3, 4, 5
 
@@ -61,13 +65,16 @@ class DrivenSki(SnowContactSystem):
     ``track_angle`` [rad] is the initial heading psi on the slope, ``edge_angle``
     [rad] the initial edge angle, ``turn_radius`` the radius the frame turns on:
     "ski" (the ski's own carving radius) or a fixed number [m] (inf: straight).
+    ``leg`` (drive "leg"): the leg's ``stiffness`` [N/m], ``damping`` [N s/m],
+    ``angulation`` [rad] and ``edge_lever`` [m] (``LegSpring``).
     """
 
     def __init__(self, ski: Ski, snow: SnowLaw, *, drive: str = "loads", edge_control: str = "angle",
                  speed: float = 10.0, slope: float = 0.0, track_angle: float = 0.0, edge_angle: float = 0.0,
                  turn_radius: str | float = "ski", elements: int = SLEDGE_ELEMENTS.default, gauss: int = 4,
                  friction: CoulombFriction | None = None, guidance: SideGuidance | None = None,
-                 groove_cell: float = GROOVE_CELL, boot_half_length: float = BOOT_HALF_LENGTH, gravity: bool = True):
+                 groove_cell: float = GROOVE_CELL, boot_half_length: float = BOOT_HALF_LENGTH, gravity: bool = True,
+                 leg: dict | None = None):
         check_radians(slope, "slope", lower=0.0, upper=math.pi / 2)
         check_radians(track_angle, "track_angle", lower=-2 * math.pi, upper=2 * math.pi)
         check_radians(edge_angle, "edge_angle", lower=-math.pi / 2, upper=math.pi / 2)
@@ -87,7 +94,12 @@ class DrivenSki(SnowContactSystem):
                          groove_cell=groove_cell, gravity=gravity)
         self.initial_edge_angle = float(edge_angle)
         self.binding = BindingLoads(self.flex, self.n_coordinates, side=self.side)
-        self.add_load(self.binding)
+        self.leg = None
+        if drive == "leg":
+            if leg is None:
+                raise ValueError("drive 'leg' needs the leg: stiffness, damping, angulation, edge_lever")
+            self.leg = LegSpring(self.binding, self.flex.binding_index, edging=edge_control == "torque", **leg)
+        self.add_load(self.leg if self.leg is not None else self.binding)
         mbs = self.mbs
         ground = mbs.AddMarker(MarkerNodeCoordinate(nodeNumber=mbs.AddNode(NodePointGround()), coordinate=0))
         self.constraints: dict[int, int] = {}
@@ -132,6 +144,15 @@ class DrivenSki(SnowContactSystem):
     def set_loads(self, normal: float = 0.0, lateral: float = 0.0, edging: float = 0.0) -> None:
         """Binding loads [N, N, N m] (drive 'loads'; the edging torque with edge control 'torque')."""
         self.binding.set(normal, lateral, edging if self.edge_control == "torque" else 0.0)
+
+    def set_body(self, displacement: float, velocity: float) -> None:
+        """The skier's body motion along the load axis into the snow [m, m/s] (drive 'leg')."""
+        self.leg.set_body(displacement, velocity)
+
+    def leg_force(self) -> float:
+        """The leg's force F [N] on the binding now (drive 'leg')."""
+        q, q_t = self.ski_coordinates()
+        return self.leg.leg_force(q, q_t)
 
     def set_edge_angle(self, edge_angle: float) -> None:
         """Prescribed edge angle at the binding [rad] (edge control 'angle')."""
@@ -204,6 +225,8 @@ class DrivenSki(SnowContactSystem):
                     np.ravel(self.mbs.GetObjectOutput(c, exu.OutputVariableType.Force))[0])
         force = f_gen[0:3].copy()
         torque = cross(np.array([ry, rz]), f_gen[3:9].reshape(2, 3)).sum(axis=0)
+        if self.leg is not None and self.leg.engaged:
+            self.leg.apply(q, np.asarray(sd.GetODE2Coordinates_t())[: self.n_coordinates])
         if self.binding.active:
             m = self.binding.maps
             loads = self.binding.point_loads(q) * m.weight[:, None]
@@ -261,6 +284,9 @@ class DrivenSki(SnowContactSystem):
         set_initial_velocities(self, np.zeros(sd.ODE2Size()))
         if self.drive == "motion":          # held where the normal force put it; no loads applied
             self.binding.set(0.0, 0.0, 0.0)
+        if self.leg is not None:            # the body where the leg carries the normal force
+            w = self.binding_kinematics()["normal_displacement"]
+            self.leg.set_body(w + normal_force / (self.leg.split[0] * self.leg.k), 0.0)
         self._activate(settling=False)
 
 

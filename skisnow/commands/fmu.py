@@ -63,6 +63,11 @@ def register(subparsers) -> None:
     cosim.add_argument("--acceleration", choices=["none", "iqn-ils"], default="none",
                        help="how iterated sweeps update the coupling values: none (the latest outputs) or "
                             "iqn-ils (interface quasi-Newton; for stiff couplings at larger --step)")
+    cosim.add_argument("--leg", choices=["auto", "skier", "ski"], default="auto",
+                       help="where the skier's leg spring and damper are evaluated: skier (binding loads go "
+                            "to the ski), ski (in the ski's step: stable at --step 5e-3 and more; needs a ski "
+                            "FMU with the drive 'leg', as SkisnowSki) or auto (ski where the ski FMU can; "
+                            "docs/fmu.md, 'The coupled turn')")
     add_knob_argument(cosim, SKIER.SPEED, note="0 needs --stop-time")
     add_knob_argument(cosim, SKIER.TURN_RADIUS)
     add_knob_argument(cosim, SLOPE_DEG, "--slope-deg")
@@ -157,14 +162,14 @@ def run_cosim(args) -> int:
             run = run_turn(skier, ski, stop_time=args.stop_time, step=args.step,
                            extrapolation=args.extrapolation, iterations=args.iterations,
                            acceleration=args.acceleration, speed=args.speed,
-                           turn_radius=args.turn_radius,
+                           turn_radius=args.turn_radius, leg=args.leg,
                            skier_parameters=dict(mass=args.mass, slope_angle=math.radians(args.slope_angle_deg),
                                                  angulation=math.radians(args.angulation_deg)),
                            progress=_progress)
         except MasterError as exc:
             print(f"skisnow: error: the co-simulation stopped, nothing written: {exc}.  A smaller --step, "
-                  "or --iterations 3 --acceleration iqn-ils, may let it go on (docs/fmu.md, 'Ski contract')",
-                  file=sys.stderr)
+                  "--leg ski (a ski FMU with the drive 'leg'), or --iterations 3 --acceleration iqn-ils, may "
+                  "let it go on (docs/fmu.md, 'Ski contract' and 'The coupled turn')", file=sys.stderr)
             return 1
         result = run.result
         plot_turn(run, out / "turn.png")

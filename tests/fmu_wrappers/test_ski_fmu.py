@@ -233,6 +233,30 @@ def test_a_failed_step_leaves_the_snow_as_it_was():
     assert np.array_equal(c.model.history_state()["groove_keys"], twin.model.history_state()["groove_keys"])
 
 
+@pytest.mark.parametrize("version", VERSIONS)
+def test_the_ski_fmu_with_the_leg_in_its_step(fmus, fmus3, version):
+    """drive 'leg': the FMU starts with the leg carrying initial_normal_force / cos(gamma), then its
+    output leg_force is F = k (u - w) + c (u' - w') of the body inputs and its own binding motion."""
+    k, c, gamma = 5.0e4, 1.2e3, 0.15
+    d = Driver(pick(fmus, fmus3, version)["ski"])
+    try:
+        d.set(**{**PARAMS, "snow_law": "elastic"}, drive="leg", leg_stiffness=k, leg_damping=c, angulation=gamma)
+        d.init()
+        F0, w0 = d.get("leg_force", "binding_displacement")
+        assert F0 == pytest.approx(700.0 / math.cos(gamma), rel=1e-9)
+        u0 = w0 + F0 / k
+        for n in range(1, N + 1):
+            u, u_t = u0 + 1e-3 * math.sin(40.0 * n * H), 0.04 * math.cos(40.0 * n * H)
+            d.set(com_displacement=u, com_velocity=u_t)
+            assert d.step((n - 1) * H, H)
+            F, w, w_t = d.get("leg_force", "binding_displacement", "binding_velocity")
+            assert F == pytest.approx(k * (u - w) + c * (u_t - w_t), rel=1e-9)
+        assert abs(F - F0) > 10.0                      # the body's motion moved the load
+        assert not d.errors()
+    finally:
+        d.close()
+
+
 def test_components_check_their_parameters():
     c = SledgeComponent()
     c.set("mass", 5.0)                                # lighter than its two skis

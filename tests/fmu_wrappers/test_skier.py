@@ -106,3 +106,24 @@ def test_errors():
         c.step(0.0, 1e-3)
     c.set("turn_radius", 15.0)
     c.step(0.0, 1e-3)
+
+
+def test_with_the_leg_in_the_ski_the_body_feels_the_leg_force_input():
+    # straight on the flat the load demand is m g along the load axis: u'' = g - F / m, with F the
+    # input leg_force; the binding motion inputs play no part
+    m, dt, n = 70.0, 1e-3, 20
+    c = skier(mass=m, leg_in_ski=True, max_internal_step=dt)
+    c.set("turn_radius", 1e9)
+    c.set("leg_force", m * G)
+    c.set("binding_displacement", 0.01)
+    c.initialize()
+    u0 = c.get("com_displacement")
+    advance(c, dt, n)
+    assert c.get("com_velocity") == pytest.approx(0.0, abs=1e-12)    # the input carries the load
+    assert c.get("binding_force") == m * G
+    c.set("leg_force", 0.25 * m * G)
+    advance(c, dt, n)
+    T = n * dt
+    assert c.get("com_velocity") == pytest.approx(0.75 * G * T, rel=1e-12)
+    assert c.get("com_displacement") == pytest.approx(u0 + 0.75 * G * T ** 2 / 2, rel=1e-12)
+    assert c.get("binding_force_normal") == 0.25 * m * G                # angulation 0

@@ -48,6 +48,8 @@ def test_cosim_bad_input(tmp_path, capsys):
     assert main(["cosim", "--out", str(tmp_path / "b")]) == 2
     assert "not written by 'skisnow cosim'" in capsys.readouterr().err
     assert (tmp_path / "b" / "turn.csv").read_text() == "user data"
+    assert main(["cosim", "--leg", "ski", "--out", str(tmp_path / "c"), "--parents"]) == 2   # the stand-in
+    assert "cannot evaluate the leg in its step" in capsys.readouterr().err
 
 
 def test_cosim_that_fails_says_so_in_one_line_and_writes_nothing(tmp_path, capsys, monkeypatch):
@@ -64,7 +66,7 @@ def test_cosim_that_fails_says_so_in_one_line_and_writes_nothing(tmp_path, capsy
     assert main(["cosim", "--step", "0.005", "--out", str(out), "--parents"]) == 1
     err = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("skisnow: error")]
     assert len(err) == 1 and "co-simulation stopped" in err[0] and "t = 0.02 s" in err[0] and "--step" in err[0]
-    assert "--acceleration iqn-ils" in err[0]
+    assert "--acceleration iqn-ils" in err[0] and "--leg ski" in err[0]
     assert not out.exists() or not any(out.iterdir())
 
 
