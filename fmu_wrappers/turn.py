@@ -227,7 +227,8 @@ def plot_turn(run: TurnRun, path: str | Path) -> Path:
     ax.set_xlabel("t [s]")
     ax.set_ylabel("[mm]")
     ax.legend(fontsize=8)
-    ax.set_title(f"binding motion ({run.interface} ski)")
+    ax.set_title("binding motion (" + {"stand-in": "stand-in ski", "ski contract": "ski contract"}.get(
+        run.interface, run.interface) + ")")
     fig.suptitle(f"coupled skier-ski turn: H = {np.median(r.step_sizes):.3g} s, {r.extrapolation} extrapolation")
     fig.tight_layout()
     path = Path(path)
