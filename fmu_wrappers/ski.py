@@ -250,7 +250,6 @@ class SkiComponent(SnowSystemComponent):
     default_step = 1e-3
     default_stop_time = 0.5
     variables = DeclaredVariables(lambda: snow_parameters() + SKI_VARIABLES)
-    _leg_started = False        # drive 'leg': the body inputs count from the first step on
 
     # -- model ----------------------------------------------------------------------------------
     def _build_system(self) -> ExudynSystem:
@@ -264,7 +263,8 @@ class SkiComponent(SnowSystemComponent):
             raise ComponentError(f"{self.model_name}: unknown edge_control '{v['edge_control']}'; "
                                  f"choose {', '.join(EDGE_CONTROLS)}")
         check_knobs(SKI_KNOBS + LEG_KNOBS, v, self.model_name)
-        leg, self._leg_started = None, False
+        leg = None
+        self._leg_started = False       # drive 'leg': the body inputs count from the first step on
         if v["drive"] == "leg":
             leg = dict(stiffness=v["leg_stiffness"], damping=v["leg_damping"], angulation=v["angulation"],
                        edge_lever=v["edge_lever"])

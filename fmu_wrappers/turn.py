@@ -48,22 +48,28 @@ LEGS = ("auto", "skier", "ski")
 LEG_PARAMETERS = ("leg_stiffness", "leg_damping", "angulation", "edge_lever")
 
 
-def has_leg_drive(ski_fmu: str | Path) -> bool:
-    """True when ``ski_fmu`` can evaluate the skier's leg in its own step (drive 'leg')."""
-    md = read_model_description(str(ski_fmu))
-    causality = {v.name: v.causality for v in md.modelVariables}
+def _causalities(fmu: str | Path) -> dict[str, str]:
+    """Variable name -> causality, from the FMU's model description."""
+    return {v.name: v.causality for v in read_model_description(str(fmu)).modelVariables}
+
+
+def _offers_leg(causality: dict[str, str]) -> bool:
     return (causality.get("drive") == "parameter" and causality.get("leg_force") == "output"
             and all(causality.get(n) == "input" for n in LEG_INPUTS[:2])
             and all(causality.get(n) == "parameter" for n in LEG_PARAMETERS))
 
 
+def has_leg_drive(ski_fmu: str | Path) -> bool:
+    """True when ``ski_fmu`` can evaluate the skier's leg in its own step (drive 'leg')."""
+    return _offers_leg(_causalities(ski_fmu))
+
+
 def turn_connections(ski_fmu: str | Path, leg: str = "skier") -> tuple[list[Connection], str]:
     """The connections for ``ski_fmu`` and which interface it offers ('ski contract', 'leg in the ski'
     or 'stand-in'); ``leg = "ski"`` asks for the leg in the ski (``has_leg_drive``)."""
-    md = read_model_description(str(ski_fmu))
-    causality = {v.name: v.causality for v in md.modelVariables}
+    causality = _causalities(ski_fmu)
     if leg == "ski":
-        if not has_leg_drive(ski_fmu):
+        if not _offers_leg(causality):
             raise ValueError(f"ski FMU {ski_fmu} cannot evaluate the leg in its step: it needs the parameter "
                              f"drive, the inputs {', '.join(LEG_INPUTS[:2])}, the output leg_force and the "
                              f"parameters {', '.join(LEG_PARAMETERS)}")
@@ -91,8 +97,7 @@ def ski_contract_start(ski_fmu, skier_parameters: dict) -> dict:
     and ``exact_restore`` false: the master saves every step in case it must roll back, and keeping
     the ski's Jacobian across those saves costs bitwise round trips, not accuracy (docs/dynamics.md).
     Only those the ski FMU declares."""
-    md = read_model_description(str(ski_fmu))
-    declared = {v.name for v in md.modelVariables if v.causality == "parameter"}
+    declared = {name for name, causality in _causalities(ski_fmu).items() if causality == "parameter"}
     defaults = {v.name: v.start for v in SkierComponent.variables}
     p = {**defaults, **skier_parameters}
     beta = p["initial_track_angle"]
@@ -156,20 +161,18 @@ def run_turn(skier_fmu, ski_fmu, stop_time: float | None = None, step: float = 1
     if leg not in LEGS:
         raise ValueError(f"leg must be one of {', '.join(LEGS)}, got {leg!r}")
     if leg == "auto":
-        skier_declares = {v.name for v in read_model_description(str(skier_fmu)).modelVariables}
-        leg = "ski" if "leg_in_ski" in skier_declares and has_leg_drive(ski_fmu) else "skier"
+        leg = "ski" if "leg_in_ski" in _causalities(skier_fmu) and has_leg_drive(ski_fmu) else "skier"
     connections, interface = turn_connections(ski_fmu, leg)
     skier_p = dict(skier_parameters or {})
     skier_p.update(speed=speed, turn_radius=turn_radius)
     ski_p = dict(ski_parameters or {})
-    if interface == "leg in the ski":
-        defaults = {v.name: v.start for v in SkierComponent.variables}
-        skier_p["leg_in_ski"] = True
-        ski_p = {**ski_contract_start(ski_fmu, skier_p), "drive": "leg",
-                 **{n: skier_p.get(n, defaults[n]) for n in LEG_PARAMETERS}, **ski_p}
-    if interface in ("ski contract", "leg in the ski"):
-        if interface == "ski contract":
-            ski_p = {**ski_contract_start(ski_fmu, skier_p), **ski_p}
+    if interface != "stand-in":
+        start_p = ski_contract_start(ski_fmu, skier_p)
+        if interface == "leg in the ski":       # the skier's leg, evaluated by the ski
+            defaults = {v.name: v.start for v in SkierComponent.variables}
+            skier_p["leg_in_ski"] = True
+            start_p.update(drive="leg", **{n: skier_p.get(n, defaults[n]) for n in LEG_PARAMETERS})
+        ski_p = {**start_p, **ski_p}
         start = initial_binding_displacement(ski_fmu, ski_p)
         if start is not None:           # the skier's equilibrium start needs the binding's start
             skier_p.setdefault("binding_displacement", start)
@@ -227,8 +230,7 @@ def plot_turn(run: TurnRun, path: str | Path) -> Path:
     ax.set_xlabel("t [s]")
     ax.set_ylabel("[mm]")
     ax.legend(fontsize=8)
-    ax.set_title("binding motion (" + {"stand-in": "stand-in ski", "ski contract": "ski contract"}.get(
-        run.interface, run.interface) + ")")
+    ax.set_title(f"binding motion ({run.interface}{' ski' if run.interface == 'stand-in' else ''})")
     fig.suptitle(f"coupled skier-ski turn: H = {np.median(r.step_sizes):.3g} s, {r.extrapolation} extrapolation")
     fig.tight_layout()
     path = Path(path)

@@ -285,8 +285,7 @@ class DrivenSki(SnowContactSystem):
         if self.drive == "motion":          # held where the normal force put it; no loads applied
             self.binding.set(0.0, 0.0, 0.0)
         if self.leg is not None:            # the body where the leg carries the normal force
-            w = self.binding_kinematics()["normal_displacement"]
-            self.leg.set_body(w + normal_force / (self.leg.split[0] * self.leg.k), 0.0)
+            self.leg.carry(normal_force, self.binding_kinematics()["normal_displacement"])
         self._activate(settling=False)
 
 

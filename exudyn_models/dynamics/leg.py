@@ -64,6 +64,11 @@ class LegSpring:
         self.u, self.u_t = float(displacement), float(velocity)
         self.engaged = True
 
+    def carry(self, normal_force: float, binding_displacement: float) -> None:
+        """Hold the body where the leg carries ``normal_force`` [N] normal to the base (F cos(gamma))
+        with the binding at ``binding_displacement`` [m] and at rest."""
+        self.set_body(binding_displacement + normal_force / (self.split[0] * self.k), 0.0)
+
     def _binding_motion(self, q_abs, q_t):
         i = self.index
         r, rz, v = q_abs[i:i + 3], q_abs[i + 6:i + 9], q_t[i:i + 3]
